@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.25)
+project(rovbench VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ROVBENCH_BUILD_TESTS "Build the unit tests" ON)
+option(ROVBENCH_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(ROVBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(ROVBENCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
+
+# Model, simulation and analysis: no file formats, no plotting.
+add_library(rovbench_core
+  src/model/vehicle.cc
+  src/model/dynamics.cc
+  src/model/reduced_models.cc
+  src/sim/scenario.cc
+  src/sim/simulator.cc
+  src/analysis/book_linear.cc
+)
+add_library(rovbench::core ALIAS rovbench_core)
+target_include_directories(rovbench_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(rovbench_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt)
+
+# File formats and plots.
+add_library(rovbench_io
+  src/io/yaml_util.cc
+  src/io/vehicle_yaml.cc
+  src/io/scenario_yaml.cc
+  src/io/results.cc
+  src/io/plot.cc
+  src/io/atomic_file.cc
+)
+add_library(rovbench::io ALIAS rovbench_io)
+target_link_libraries(rovbench_io PUBLIC rovbench::core yaml-cpp PRIVATE PkgConfig::MATIO PkgConfig::PLPLOT)
+target_compile_definitions(rovbench_io PRIVATE ROVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(rovbench
+  apps/rovbench/main.cc
+  apps/rovbench/cmd_simulate.cc
+  apps/rovbench/cmd_vehicle.cc
+)
+target_link_libraries(rovbench PRIVATE rovbench::io CLI11::CLI11)
+
+if(ROVBENCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ROVBENCH_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

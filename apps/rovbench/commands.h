@@ -1,0 +1,15 @@
+// Subcommands of the rovbench command line; each file registers one.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace rovbench::cli {
+
+/// A registered subcommand runs this after parsing; it returns the process exit status.
+using Action = std::function<int()>;
+
+Action AddSimulate(CLI::App& app);
+Action AddVehicle(CLI::App& app);
+
+}  // namespace rovbench::cli

@@ -1,0 +1,38 @@
+// rovbench: the command line. Exit status: 0 success, 2 bad flag or input file, 1 failure
+// during a run.
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "rovbench/model/errors.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rovbench: benchmark simulator and control-design workbench for ROVs (Chin & Lau 2020)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "rovbench 0.1.0");
+  // Each Add* registers its subcommand; the returned action runs after a successful parse.
+  const auto sim_action = rovbench::cli::AddSimulate(app);
+  const auto veh_action = rovbench::cli::AddVehicle(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    if (app.got_subcommand("simulate")) return sim_action();
+    if (app.got_subcommand("vehicle")) return veh_action();
+    return 2;
+  } catch (const rovbench::InputError& e) {
+    fmt::print(stderr, "rovbench: error: {}\n", e.what());
+    return 2;
+  } catch (const rovbench::RunError& e) {
+    fmt::print(stderr, "rovbench: run failed: {}\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "rovbench: run failed: {}\n", e.what());
+    return 1;
+  }
+}

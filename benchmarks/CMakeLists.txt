@@ -1,0 +1,3 @@
+find_package(benchmark REQUIRED)
+add_executable(rovbench_bench bench_core.cc)
+target_link_libraries(rovbench_bench PRIVATE rovbench::core benchmark::benchmark)

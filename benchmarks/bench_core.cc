@@ -1,0 +1,96 @@
+// make bench: speed of the model and the integrators (Google Benchmark). Targets and measured
+// figures are in docs/performance.md.
+#include <benchmark/benchmark.h>
+
+#include "rovbench/sim/simulator.h"
+
+namespace rovbench {
+namespace {
+
+const Model& Bench() {
+  static const Model m = MakeModel(BenchmarkVehicle());
+  return m;
+}
+
+Vec12 MovingState() {
+  Vec12 x;
+  x << 1, 2, 3, 0.05, -0.03, 0.4, 0.3, 0.1, 0.11, 0.02, -0.01, 0.05;
+  return x;
+}
+
+void BM_Rhs(benchmark::State& st) {
+  const Model& m = Bench();
+  Vec12 x = MovingState();
+  const Vec6 tau = Vec6::Constant(3.0);
+  const Vec3 current = Vec3::Zero();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(x);
+    Vec12 d = StateDerivative<double>(m, x, tau, current);
+    benchmark::DoNotOptimize(d);
+  }
+}
+BENCHMARK(BM_Rhs);
+
+void BM_RhsWithCurrent(benchmark::State& st) {
+  const Model& m = Bench();
+  Vec12 x = MovingState();
+  const Vec6 tau = Vec6::Constant(3.0);
+  const Vec3 current(0.3, -0.2, 0.0);
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(x);
+    Vec12 d = StateDerivative<double>(m, x, tau, current);
+    benchmark::DoNotOptimize(d);
+  }
+}
+BENCHMARK(BM_RhsWithCurrent);
+
+Scenario OpenLoop300(SolverKind k) {
+  Scenario sc;
+  sc.duration_s = 300.0;
+  sc.sample_time_s = 0.1;
+  VecX c = VecX::Zero(6);
+  c(2) = c(3) = 2.0;  // T3 = T4 = 2 V (Sect. 2.7)
+  sc.inputs = InputSchedule::Constant(c);
+  sc.solver.kind = k;
+  sc.solver.rk4_step_s = 0.01;
+  return sc;
+}
+
+void BM_Rk4Step(benchmark::State& st) {
+  // One 0.01 s RK4 step, through the simulator (4 right-hand sides and the bookkeeping).
+  Scenario sc = OpenLoop300(SolverKind::Rk4);
+  sc.duration_s = 0.01;
+  sc.sample_time_s = 0.01;
+  sc.initial_state = MovingState();
+  for (auto _ : st) {
+    SimulationResult r = Simulate(Bench(), sc);
+    benchmark::DoNotOptimize(r.states.data());
+  }
+}
+BENCHMARK(BM_Rk4Step);
+
+void BM_OpenLoop300s_Dopri5(benchmark::State& st) {
+  const Scenario sc = OpenLoop300(SolverKind::Dopri5);
+  long evals = 0;
+  for (auto _ : st) {
+    SimulationResult r = Simulate(Bench(), sc);
+    evals = r.rhs_evaluations;
+    benchmark::DoNotOptimize(r.states.data());
+  }
+  st.counters["rhs_evals"] = static_cast<double>(evals);
+}
+BENCHMARK(BM_OpenLoop300s_Dopri5)->Unit(benchmark::kMillisecond);
+
+void BM_OpenLoop300s_Rk4(benchmark::State& st) {
+  const Scenario sc = OpenLoop300(SolverKind::Rk4);
+  for (auto _ : st) {
+    SimulationResult r = Simulate(Bench(), sc);
+    benchmark::DoNotOptimize(r.states.data());
+  }
+}
+BENCHMARK(BM_OpenLoop300s_Rk4)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace rovbench
+
+BENCHMARK_MAIN();

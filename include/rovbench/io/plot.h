@@ -1,0 +1,16 @@
+// PNG plots of a run with PLplot (cairo driver).
+#pragma once
+
+#include <string>
+
+#include "rovbench/sim/simulator.h"
+
+namespace rovbench {
+
+/// The book's open-loop figures in one PNG: a 2x3 panel of positions and angles
+/// (x, y, z [m]; phi, theta, psi [rad], Fig. 2.25) above a 2x3 panel of body velocities
+/// (u, v, w [m/s]; p, q, r [rad/s], Fig. 2.24), time [s] on every x axis.
+/// Written atomically; throws InputError if the file cannot be written.
+void PlotOpenLoop(const SimulationResult& r, const std::string& png_path, const std::string& title);
+
+}  // namespace rovbench

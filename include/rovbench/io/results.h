@@ -1,0 +1,24 @@
+// Result files of a simulation run.
+//
+// CSV: header `t,x,y,z,phi,theta,psi,u,v,w,p,q,r,u1,...,un` (SI units: s, m, rad, m/s, rad/s;
+// commands in V, saturated), one row per sample, full double precision (%.17g round-trips).
+// MAT (MATLAB level 5, matio): `t` (N x 1), `eout` (N x 6 positions and angles) and `bout`
+// (N x 6 body velocities) as the book's scripts name them (Sect. 2.7), and `u` (N x n commands).
+#pragma once
+
+#include <string>
+
+#include "rovbench/sim/simulator.h"
+
+namespace rovbench {
+
+void WriteResultCsv(const SimulationResult& r, const std::string& path);
+void WriteResultMat(const SimulationResult& r, const std::string& path);
+/// Picks the format from the extension (.csv or .mat); anything else is an InputError.
+void WriteResult(const SimulationResult& r, const std::string& path);
+
+/// Reads a CSV written by WriteResultCsv (t, the 12 states, then u1..un; further columns are
+/// ignored). Throws InputError naming the file and line on a malformed file.
+SimulationResult ReadResultCsv(const std::string& path);
+
+}  // namespace rovbench

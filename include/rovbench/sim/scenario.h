@@ -1,0 +1,81 @@
+// What an open-loop run is made of: thruster commands over time, the environment (current and
+// disturbance wrench), the initial state, the solver and the sampling of the results.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "rovbench/model/types.h"
+
+namespace rovbench {
+
+/// Thruster commands u_bar(t) [V], one value per thruster (n).
+/// Previous: each row holds until the next (steps; a row at t = 0 is a constant command).
+/// Linear: linear interpolation between rows. Before the first and after the last row the
+/// nearest row holds.
+struct InputSchedule {
+  enum class Interpolation { Previous, Linear };
+  std::vector<double> times_s;    ///< strictly increasing
+  std::vector<VecX> commands_V;   ///< same length as times_s, each of size n
+  Interpolation interpolation = Interpolation::Previous;
+
+  static InputSchedule Constant(const VecX& commands_V);
+  int thruster_count() const { return commands_V.empty() ? 0 : static_cast<int>(commands_V[0].size()); }
+  /// Right-continuous value at t.
+  VecX At(double t) const;
+  /// Value on the segment [seg_start, seg_end] with t clamped to it, so that a solver step that
+  /// overshoots a breakpoint keeps integrating the segment's own (smooth) input.
+  void AtInSegment(double t, double seg_start, double seg_end, VecX* out) const;
+};
+
+/// An external wrench tau_env(t) on the vehicle [N, N m], in the body or the earth (NED) frame.
+/// Earth-frame wrenches are rotated into the body frame with R(eta)^T; their moments are taken
+/// about the body origin.
+struct Disturbance {
+  enum class Kind { None, Constant, Sinusoid, Table };
+  enum class Frame { Body, Earth };
+  Kind kind = Kind::None;
+  Frame frame = Frame::Body;
+  Vec6 constant = Vec6::Zero();          ///< Constant: the wrench
+  Vec6 offset = Vec6::Zero();            ///< Sinusoid: offset + amplitude sin(frequency t + phase)
+  Vec6 amplitude = Vec6::Zero();
+  Vec6 frequency_rad_s = Vec6::Zero();
+  Vec6 phase_rad = Vec6::Zero();
+  std::vector<double> times_s;           ///< Table: strictly increasing times
+  std::vector<Vec6> values;              ///< Table: wrench at each time, linearly interpolated
+
+  /// The wrench in the frame it was given, at time t.
+  Vec6 At(double t) const;
+};
+
+/// Ocean current (constant in NED, irrotational; Fossen 2011 Sect. 10.3) and disturbance.
+struct Environment {
+  Vec3 current_ned_m_s = Vec3::Zero();
+  Disturbance disturbance;
+};
+
+enum class SolverKind { Dopri5, Rk4 };
+
+struct SolverOptions {
+  SolverKind kind = SolverKind::Dopri5;  ///< adaptive Dormand-Prince 5(4), or fixed-step RK4
+  double rtol = 1e-3;                    ///< Dopri5 relative tolerance (the book's ode45 setting)
+  double atol = 1e-6;                    ///< Dopri5 absolute tolerance (ode45's default)
+  double rk4_step_s = 0.01;              ///< RK4 step [s]; shortened to land exactly on samples
+};
+
+struct Scenario {
+  double duration_s = 300.0;     ///< simulated time [s]
+  double sample_time_s = 0.1;    ///< spacing of the result rows [s]
+  Vec12 initial_state = Vec12::Zero();  ///< [eta; nu] at t = 0
+  InputSchedule inputs;          ///< thruster commands [V]
+  Environment environment;
+  SolverOptions solver;
+};
+
+const char* SolverName(SolverKind k);
+
+/// Throws InputError naming `source` when the scenario is inconsistent with a vehicle of
+/// `thruster_count` thrusters (sizes, non-finite numbers, non-increasing times, bad tolerances).
+void ValidateScenario(const Scenario& s, int thruster_count, const std::string& source);
+
+}  // namespace rovbench

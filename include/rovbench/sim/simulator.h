@@ -1,0 +1,31 @@
+// Open-loop simulation of the full nonlinear model (book Chapter 2, Sect. 3.7) with Boost.Odeint.
+#pragma once
+
+#include "rovbench/model/dynamics.h"
+#include "rovbench/sim/scenario.h"
+
+namespace rovbench {
+
+/// Results on the sample grid t_k = k Ts (k = 0, 1, ...), plus the final time if it is off-grid.
+struct SimulationResult {
+  VecX t;          ///< sample times [s] (N)
+  MatX states;     ///< 12 x N: [eta; nu] at each sample
+  MatX commands;   ///< n x N: saturated thruster commands [V] at each sample (right-continuous)
+  long rhs_evaluations = 0;  ///< calls of the right-hand side
+  long steps = 0;            ///< solver steps taken
+  double wall_time_s = 0.0;  ///< wall-clock time of the integration
+
+  int samples() const { return static_cast<int>(t.size()); }
+};
+
+/// Integrates `scenario` on `model`. The integration restarts at every discontinuity of the
+/// inputs (rows of a Previous schedule, rows of a disturbance table) so that the adaptive solver
+/// never steps across a jump. Throws RunError, naming the time, when the state becomes
+/// non-finite or theta comes within 0.01 rad of +-90 deg (Euler kinematics singular).
+/// The scenario must have been validated (ValidateScenario).
+SimulationResult Simulate(const Model& model, const Scenario& scenario);
+
+/// The body-frame disturbance wrench at time t and attitude eta (rotates earth-frame wrenches).
+Vec6 DisturbanceBodyWrench(const Disturbance& d, double t, const Vec6& eta);
+
+}  // namespace rovbench

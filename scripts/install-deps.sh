@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs the Debian packages rovbench needs to build, test and run. Idempotent: packages already
+# present are left alone and apt-get is not called at all when nothing is missing.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev        # linear algebra, AutoDiff
+  libboost-dev         # Boost.Odeint integrators
+  libyaml-cpp-dev      # vehicle and scenario files
+  libcli11-dev         # command line
+  libfmt-dev           # formatting
+  libmatio-dev         # MATLAB .mat output
+  libplplot-dev plplot-driver-cairo   # PNG plots
+  libgtest-dev libgmock-dev           # unit tests
+  libbenchmark-dev     # make bench
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -1,0 +1,174 @@
+#include "rovbench/io/plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <plplot/plstream.h>
+
+#include "rovbench/io/atomic_file.h"
+#include "rovbench/model/errors.h"
+#include "rovbench/model/types.h"
+
+namespace rovbench {
+
+namespace {
+
+constexpr int kPageWidthPx = 1500;
+constexpr int kPageHeightPx = 1300;
+
+// Colour map 0 indices. Index 0 is the background in PLplot, so the drawing colours start at 1.
+constexpr PLINT kInk = 1;
+constexpr PLINT kGrid = 2;
+constexpr PLINT kData = 3;
+
+struct Panel {
+  int state;          // row of SimulationResult::states
+  const char* title;  // PLplot text: #g<letter> is a Greek letter
+  const char* ylabel;
+};
+
+// Rows 1-2: book Fig. 2.25 (eta); rows 3-4: Fig. 2.24 (nu).
+// clang-format off
+constexpr Panel kPanels[12] = {
+    {0, "North position x [m]", "x [m]"},
+    {1, "East position y [m]", "y [m]"},
+    {2, "Down position z [m]", "z [m]"},
+    {3, "Roll angle #gf [rad]", "#gf [rad]"},
+    {4, "Pitch angle #gh [rad]", "#gh [rad]"},
+    {5, "Yaw angle #gq [rad]", "#gq [rad]"},
+    {6, "Surge velocity u [m/s]", "u [m/s]"},
+    {7, "Sway velocity v [m/s]", "v [m/s]"},
+    {8, "Heave velocity w [m/s]", "w [m/s]"},
+    {9, "Roll rate p [rad/s]", "p [rad/s]"},
+    {10, "Pitch rate q [rad/s]", "q [rad/s]"},
+    {11, "Yaw rate r [rad/s]", "r [rad/s]"},
+};
+// clang-format on
+
+// PLplot cannot scale an empty range, and a range tiny against the values gives unreadable
+// tick labels (100.00000000000001), so such signals are drawn as flat lines around their value.
+void AxisRange(double lo, double hi, double* out_lo, double* out_hi) {
+  const double magnitude = std::max(std::abs(lo), std::abs(hi));
+  const double span = hi - lo;
+  if (span <= 1e-9 * magnitude || span < 1e-100) {
+    const double mid = 0.5 * (lo + hi);
+    const double pad = mid != 0.0 ? 0.1 * std::abs(mid) : 1.0;
+    *out_lo = mid - pad;
+    *out_hi = mid + pad;
+    return;
+  }
+  *out_lo = lo - 0.05 * span;
+  *out_hi = hi + 0.05 * span;
+}
+
+void CheckPlottable(const SimulationResult& r, const std::string& path) {
+  const Eigen::Index n = r.t.size();
+  if (n == 0) throw RunError(fmt::format("{}: nothing to plot: the result has no samples", path));
+  if (r.states.rows() != 12 || r.states.cols() != n) {
+    throw RunError(fmt::format("{}: inconsistent result: {} times, {}x{} states", path, n, r.states.rows(),
+                               r.states.cols()));
+  }
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (!std::isfinite(r.t(k))) throw RunError(fmt::format("{}: non-finite time at sample {}", path, k));
+    for (int i = 0; i < 12; ++i) {
+      if (!std::isfinite(r.states(i, k))) {
+        throw RunError(fmt::format("{}: non-finite value {} of {} at t = {} s (sample {})", path,
+                                   r.states(i, k), kStateNames[i], r.t(k), k));
+      }
+    }
+  }
+}
+
+void DrawPanel(plstream& pls, const Panel& panel, const std::vector<PLFLT>& t, const std::vector<PLFLT>& y,
+               double vx0, double vx1, double vy0, double vy1) {
+  double t_lo = 0.0, t_hi = 0.0, y_lo = 0.0, y_hi = 0.0;
+  if (t.size() == 1) {
+    AxisRange(t.front(), t.front(), &t_lo, &t_hi);
+  } else {
+    t_lo = t.front();  // time axis starts and ends with the run
+    t_hi = t.back();
+    if (!(t_hi > t_lo)) AxisRange(t_lo, t_hi, &t_lo, &t_hi);
+  }
+  const auto [y_min, y_max] = std::minmax_element(y.begin(), y.end());
+  AxisRange(*y_min, *y_max, &y_lo, &y_hi);
+
+  pls.vpor(vx0, vx1, vy0, vy1);
+  pls.wind(t_lo, t_hi, y_lo, y_hi);
+
+  // Grid first and in grey so that data and axes are drawn over it.
+  pls.col0(kGrid);
+  pls.width(1.0);
+  pls.box("g", 0.0, 0, "g", 0.0, 0);
+  pls.col0(kInk);
+  pls.box("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+  // lab() puts the y label close enough to collide with five-character tick labels.
+  pls.mtex("b", 3.2, 0.5, 0.5, "time [s]");
+  pls.mtex("l", 5.5, 0.5, 0.5, panel.ylabel);
+  pls.mtex("t", 1.2, 0.5, 0.5, panel.title);
+
+  pls.col0(kData);
+  pls.width(2.0);
+  const PLINT n = static_cast<PLINT>(t.size());
+  if (n == 1) {
+    pls.poin(1, t.data(), y.data(), 17);  // a single sample has no line to draw
+  } else {
+    pls.line(n, t.data(), y.data());
+  }
+  pls.width(1.0);
+}
+
+void Render(const SimulationResult& r, const std::string& file, const std::string& title) {
+  plstream pls;
+  pls.sdev("pngcairo");
+  pls.sfnam(file.c_str());
+  pls.spage(0.0, 0.0, kPageWidthPx, kPageHeightPx, 0, 0);
+  pls.scolbg(255, 255, 255);
+  pls.scol0(kInk, 0, 0, 0);
+  pls.scol0(kGrid, 210, 210, 210);
+  pls.scol0(kData, 0, 90, 200);
+  pls.init();
+  pls.adv(0);
+  pls.schr(0.0, 0.5);
+
+  const std::vector<PLFLT> t(r.t.data(), r.t.data() + r.t.size());
+  std::vector<PLFLT> y(t.size());
+
+  // Normalised device coordinates: three columns, four rows, the top strip for the title and a
+  // gap with a heading above each of the two figures.
+  constexpr double kLeft = 0.075, kRight = 0.985, kColGap = 0.075;
+  constexpr double kTopEta = 0.905, kTopNu = 0.43, kRowHeight = 0.15, kRowGap = 0.075;
+  const double col_width = (kRight - kLeft - 2 * kColGap) / 3.0;
+  for (int p = 0; p < 12; ++p) {
+    const int row = p / 3, col = p % 3;
+    const double top = (row < 2 ? kTopEta : kTopNu) - (row % 2) * (kRowHeight + kRowGap);
+    const double x0 = kLeft + col * (col_width + kColGap);
+    for (size_t k = 0; k < t.size(); ++k) y[k] = r.states(kPanels[p].state, static_cast<Eigen::Index>(k));
+    DrawPanel(pls, kPanels[p], t, y, x0, x0 + col_width, top - kRowHeight, top);
+  }
+
+  pls.vpor(0.0, 1.0, 0.0, 1.0);
+  pls.wind(0.0, 1.0, 0.0, 1.0);
+  pls.col0(kInk);
+  pls.schr(0.0, 0.85);
+  // '#' starts a PLplot escape sequence; "##" is a literal one.
+  std::string escaped;
+  for (const char c : title) escaped += c == '#' ? std::string("##") : std::string(1, c);
+  pls.ptex(0.5, 0.972, 1.0, 0.0, 0.5, escaped.c_str());
+  pls.schr(0.0, 0.65);
+  pls.ptex(0.5, kTopEta + 0.03, 1.0, 0.0, 0.5, "Positions and Euler angles #gy = [x y z #gf #gh #gq]");
+  pls.ptex(0.5, kTopNu + 0.042, 1.0, 0.0, 0.5, "Body-fixed velocities #gn = [u v w p q r]");
+  // The plstream destructor (plend1) finishes the page and closes the file.
+}
+
+}  // namespace
+
+void PlotOpenLoop(const SimulationResult& r, const std::string& png_path, const std::string& title) {
+  CheckPlottable(r, png_path);
+  // Render returns only after its plstream is destroyed, i.e. the PNG is complete and closed.
+  WriteFileAtomically(png_path, [&](const std::string& tmp) { Render(r, tmp, title); });
+}
+
+}  // namespace rovbench

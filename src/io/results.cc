@@ -1,0 +1,250 @@
+#include "rovbench/io/results.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include <fmt/format.h>
+#include <matio.h>
+
+#include "rovbench/io/atomic_file.h"
+#include "rovbench/model/errors.h"
+#include "rovbench/model/types.h"
+
+namespace rovbench {
+
+namespace {
+
+constexpr int kNumStates = 12;
+
+std::string ColumnName(int column) {
+  if (column == 0) return "t";
+  if (column <= kNumStates) return kStateNames[column - 1];
+  return fmt::format("u{}", column - kNumStates);
+}
+
+// Checked before any byte is written: a NaN in a result file would be read back as a valid
+// sample by most tools, so it has to stop the write instead.
+void CheckWritable(const SimulationResult& r, const std::string& path) {
+  const Eigen::Index n_samples = r.t.size();
+  if (r.states.rows() != kNumStates || r.states.cols() != n_samples || r.commands.cols() != n_samples) {
+    throw RunError(fmt::format("{}: inconsistent result: {} times, {}x{} states, {}x{} commands", path,
+                               n_samples, r.states.rows(), r.states.cols(), r.commands.rows(),
+                               r.commands.cols()));
+  }
+  const int n_cmd = static_cast<int>(r.commands.rows());
+  for (Eigen::Index k = 0; k < n_samples; ++k) {
+    const std::string at =
+        std::isfinite(r.t(k)) ? fmt::format("t = {} s (sample {})", r.t(k), k) : fmt::format("sample {}", k);
+    if (!std::isfinite(r.t(k))) throw RunError(fmt::format("{}: non-finite time {} at {}", path, r.t(k), at));
+    for (int i = 0; i < kNumStates; ++i) {
+      if (!std::isfinite(r.states(i, k))) {
+        throw RunError(
+            fmt::format("{}: non-finite value {} of {} at {}", path, r.states(i, k), ColumnName(1 + i), at));
+      }
+    }
+    for (int j = 0; j < n_cmd; ++j) {
+      if (!std::isfinite(r.commands(j, k))) {
+        throw RunError(fmt::format("{}: non-finite value {} of {} at {}", path, r.commands(j, k),
+                                   ColumnName(1 + kNumStates + j), at));
+      }
+    }
+  }
+}
+
+void WriteBytes(const std::string& tmp, const std::string& path, const fmt::memory_buffer& buf) {
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+  int err = 0;
+  if (std::fwrite(buf.data(), 1, buf.size(), f) != buf.size()) err = errno;
+  // fclose flushes, so it can be the first to report a full disk.
+  if (std::fclose(f) != 0 && err == 0) err = errno;
+  if (err != 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+}
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> SplitCells(std::string_view line) {
+  std::vector<std::string_view> cells;
+  for (;;) {
+    const size_t comma = line.find(',');
+    cells.push_back(Trim(line.substr(0, comma)));
+    if (comma == std::string_view::npos) break;
+    line.remove_prefix(comma + 1);
+  }
+  return cells;
+}
+
+// u<digits> with the digits forming the 1-based command index; anything else is -1.
+int CommandIndex(std::string_view name) {
+  if (name.size() < 2 || name.front() != 'u') return -1;
+  int index = 0;
+  const auto [end, ec] = std::from_chars(name.data() + 1, name.data() + name.size(), index);
+  if (ec != std::errc() || end != name.data() + name.size() || name[1] == '0') return -1;
+  return index;
+}
+
+// Matlab's arrays are column-major like Eigen's default, so an Eigen matrix in Matlab's
+// orientation can be handed to matio as is.
+void WriteMatVariable(mat_t* mat, const char* name, MatX& data, const std::string& path) {
+  size_t dims[2] = {static_cast<size_t>(data.rows()), static_cast<size_t>(data.cols())};
+  matvar_t* var = Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, data.data(), MAT_F_DONT_COPY_DATA);
+  if (var == nullptr) throw InputError(fmt::format("{}: cannot write: matio cannot create '{}'", path, name));
+  const int status = Mat_VarWrite(mat, var, MAT_COMPRESSION_ZLIB);
+  Mat_VarFree(var);
+  if (status != 0) throw InputError(fmt::format("{}: cannot write: matio failed to write '{}'", path, name));
+}
+
+}  // namespace
+
+void WriteResultCsv(const SimulationResult& r, const std::string& path) {
+  CheckWritable(r, path);
+  const int n_cmd = static_cast<int>(r.commands.rows());
+  const int n_cols = 1 + kNumStates + n_cmd;
+
+  fmt::memory_buffer buf;
+  for (int c = 0; c < n_cols; ++c) {
+    if (c > 0) buf.push_back(',');
+    fmt::format_to(std::back_inserter(buf), "{}", ColumnName(c));
+  }
+  buf.push_back('\n');
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    fmt::format_to(std::back_inserter(buf), "{:.17g}", r.t(k));
+    for (int i = 0; i < kNumStates; ++i) fmt::format_to(std::back_inserter(buf), ",{:.17g}", r.states(i, k));
+    for (int j = 0; j < n_cmd; ++j) fmt::format_to(std::back_inserter(buf), ",{:.17g}", r.commands(j, k));
+    buf.push_back('\n');
+  }
+
+  WriteFileAtomically(path, [&](const std::string& tmp) { WriteBytes(tmp, path, buf); });
+}
+
+void WriteResultMat(const SimulationResult& r, const std::string& path) {
+  CheckWritable(r, path);
+  MatX t = r.t;
+  MatX eout = r.states.topRows(6).transpose();
+  MatX bout = r.states.bottomRows(6).transpose();
+  MatX u = r.commands.transpose();
+
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    mat_t* mat = Mat_CreateVer(tmp.c_str(), nullptr, MAT_FT_MAT5);
+    if (mat == nullptr) throw InputError(fmt::format("{}: cannot write: matio cannot create the file", path));
+    try {
+      WriteMatVariable(mat, "t", t, path);
+      WriteMatVariable(mat, "eout", eout, path);
+      WriteMatVariable(mat, "bout", bout, path);
+      WriteMatVariable(mat, "u", u, path);
+    } catch (...) {
+      Mat_Close(mat);
+      throw;
+    }
+    if (Mat_Close(mat) != 0) throw InputError(fmt::format("{}: cannot write: matio failed to close", path));
+  });
+}
+
+void WriteResult(const SimulationResult& r, const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".csv") {
+    WriteResultCsv(r, path);
+  } else if (ext == ".mat") {
+    WriteResultMat(r, path);
+  } else {
+    throw InputError(fmt::format("{}: unknown result format '{}' (expected a .csv or .mat file)", path,
+                                 ext.empty() ? std::string("no extension") : ext));
+  }
+}
+
+SimulationResult ReadResultCsv(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
+
+  std::string line;
+  int line_no = 0;
+  auto next_line = [&]() -> bool {
+    if (!std::getline(in, line)) return false;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // files edited on Windows
+    return true;
+  };
+  auto error = [&](const std::string& what) {
+    return InputError(fmt::format("{}:{}: {}", path, line_no, what));
+  };
+
+  if (!next_line()) {
+    line_no = 1;
+    throw error("empty file, expected a header line");
+  }
+  const std::vector<std::string_view> header = SplitCells(line);
+  const int n_header = static_cast<int>(header.size());
+  for (int c = 0; c <= kNumStates; ++c) {
+    if (c >= n_header || header[c] != ColumnName(c)) {
+      throw error(fmt::format("column {} of the header must be '{}', found '{}'", c + 1, ColumnName(c),
+                              c < n_header ? std::string(header[c]) : std::string("nothing")));
+    }
+  }
+  int n_cmd = 0;
+  for (int c = kNumStates + 1; c < n_header; ++c) {
+    const int index = CommandIndex(header[c]);
+    if (index < 0) break;
+    if (index != n_cmd + 1) {
+      throw error(
+          fmt::format("column {} of the header must be 'u{}', found '{}'", c + 1, n_cmd + 1, header[c]));
+    }
+    ++n_cmd;
+  }
+  const int n_used = 1 + kNumStates + n_cmd;
+
+  std::vector<double> values;  // row-major, n_used per sample
+  double prev_t = 0.0;
+  while (next_line()) {
+    if (Trim(line).empty()) continue;
+    const std::vector<std::string_view> cells = SplitCells(line);
+    if (static_cast<int>(cells.size()) != n_header) {
+      throw error(fmt::format("{} columns, the header has {}", cells.size(), n_header));
+    }
+    for (int c = 0; c < n_used; ++c) {
+      const std::string_view cell = cells[c];
+      double v = 0.0;
+      const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+      if (cell.empty() || ec != std::errc() || end != cell.data() + cell.size()) {
+        throw error(fmt::format("column {} ({}): '{}' is not a number", c + 1, ColumnName(c), cell));
+      }
+      if (!std::isfinite(v)) {
+        throw error(fmt::format("column {} ({}): non-finite value", c + 1, ColumnName(c)));
+      }
+      values.push_back(v);
+    }
+    const double t = values[values.size() - n_used];
+    const bool first = values.size() == static_cast<size_t>(n_used);
+    if (!first && !(t > prev_t)) {
+      throw error(fmt::format("time {} does not increase (previous sample at {})", t, prev_t));
+    }
+    prev_t = t;
+  }
+  if (in.bad()) throw InputError(fmt::format("{}: read error", path));
+
+  const Eigen::Index n_samples = static_cast<Eigen::Index>(values.size() / n_used);
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> table(
+      values.data(), n_samples, n_used);
+  SimulationResult r;
+  r.t = table.col(0);
+  r.states = table.middleCols(1, kNumStates).transpose();
+  r.commands = table.rightCols(n_cmd).transpose();
+  return r;
+}
+
+}  // namespace rovbench

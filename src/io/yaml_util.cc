@@ -1,0 +1,154 @@
+#include "yaml_util.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <fmt/format.h>
+
+#include "rovbench/model/errors.h"
+
+namespace rovbench::yamlio {
+
+namespace {
+std::string Where(const std::string& source, const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  if (m.line < 0) return source;
+  return fmt::format("{}:{}", source, m.line + 1);
+}
+}  // namespace
+
+void Ctx::Fail(const std::string& why) const {
+  throw InputError(fmt::format("{}: {}: {}", Where(source, node), key.empty() ? "(top level)" : key, why));
+}
+
+Ctx Ctx::Child(const std::string& k) const {
+  RequireMap();
+  const YAML::Node c = node[k];
+  const std::string path = key.empty() ? k : key + "." + k;
+  if (!c) throw InputError(fmt::format("{}: {}: missing key", Where(source, node), path));
+  return Ctx{source, path, c};
+}
+
+bool Ctx::Has(const std::string& k) const { return node.IsMap() && node[k]; }
+
+Ctx Ctx::Item(std::size_t i) const { return Ctx{source, fmt::format("{}[{}]", key, i), node[i]}; }
+
+void Ctx::RequireMap() const {
+  if (!node.IsMap()) Fail("expected a map of keys");
+}
+
+void Ctx::RequireSequence() const {
+  if (!node.IsSequence()) Fail("expected a list [ ... ]");
+}
+
+void Ctx::OnlyKeys(std::initializer_list<const char*> allowed) const {
+  RequireMap();
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; })) {
+      std::string list;
+      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      throw InputError(fmt::format("{}: {}: unknown key (allowed: {})", Where(source, kv.first),
+                                   key.empty() ? k : key + "." + k, list));
+    }
+  }
+}
+
+double Ctx::Number() const {
+  if (!node.IsScalar()) Fail("expected a number");
+  const std::string s = node.Scalar();
+  const char* begin = s.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(begin, &end);
+  if (end == begin || *end != '\0' || errno == ERANGE) Fail(fmt::format("'{}' is not a number", s));
+  if (!std::isfinite(v)) Fail(fmt::format("'{}' is not a finite number", s));
+  return v;
+}
+
+std::string Ctx::String() const {
+  if (!node.IsScalar()) Fail("expected a string");
+  return node.Scalar();
+}
+
+std::vector<double> Ctx::Numbers() const {
+  RequireSequence();
+  std::vector<double> out;
+  for (std::size_t i = 0; i < node.size(); ++i) out.push_back(Item(i).Number());
+  return out;
+}
+
+VecX Ctx::Vector(int expected_size) const {
+  const std::vector<double> v = Numbers();
+  if (expected_size >= 0 && static_cast<int>(v.size()) != expected_size) {
+    Fail(fmt::format("expected {} numbers, got {}", expected_size, v.size()));
+  }
+  return Eigen::Map<const VecX>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+MatX Ctx::Matrix(int rows, int cols) const {
+  RequireSequence();
+  const int r = static_cast<int>(node.size());
+  if (rows >= 0 && r != rows) Fail(fmt::format("expected {} rows, got {}", rows, r));
+  if (r == 0) Fail("expected at least one row");
+  MatX m;
+  for (int i = 0; i < r; ++i) {
+    const Ctx row = Item(static_cast<std::size_t>(i));
+    if (!row.node.IsSequence()) row.Fail("expected a row [ ... ] of numbers");
+    const VecX v = row.Vector(cols >= 0 ? cols : (i == 0 ? -1 : static_cast<int>(m.cols())));
+    if (i == 0) m.resize(r, v.size());
+    m.row(i) = v.transpose();
+  }
+  return m;
+}
+
+Mat6 Ctx::Mat6OrDiagonal() const {
+  RequireSequence();
+  if (node.size() > 0 && node[0].IsSequence()) return Matrix(6, 6);
+  const VecX d = Vector(6);
+  return Mat6(d.asDiagonal());
+}
+
+Ctx Parse(const std::string& text, const std::string& source) {
+  try {
+    YAML::Node root = YAML::Load(text);
+    return Ctx{source, "", root};
+  } catch (const YAML::Exception& e) {
+    throw InputError(fmt::format("{}:{}:{}: YAML syntax error: {}", source, e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+}
+
+Ctx ParseFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot open file", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Ctx c = Parse(ss.str(), path);
+  if (!c.node.IsMap()) throw InputError(fmt::format("{}: expected a YAML map of keys at the top level", path));
+  return c;
+}
+
+std::string Num(double x) { return fmt::format("{}", x); }
+
+std::string Seq(const VecX& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num(v(i));
+  return s + "]";
+}
+
+std::string RowsText(const MatX& m, const std::string& indent) {
+  std::string s;
+  for (Eigen::Index i = 0; i < m.rows(); ++i) s += "\n" + indent + "- " + Seq(m.row(i).transpose());
+  return s;
+}
+
+std::string Mat6Text(const Mat6& m, const std::string& indent) {
+  const Mat6 off = m - Mat6(m.diagonal().asDiagonal());
+  if (off.isZero(0.0)) return " " + Seq(m.diagonal());
+  return RowsText(m, indent);
+}
+
+}  // namespace rovbench::yamlio

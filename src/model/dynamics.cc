@@ -1,0 +1,202 @@
+#include "rovbench/model/dynamics.h"
+
+#include <cmath>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <unsupported/Eigen/AutoDiff>
+
+#include "rovbench/model/errors.h"
+
+namespace rovbench {
+
+namespace {
+// Scalar helpers that also resolve for AutoDiffScalar through ADL.
+using std::abs;
+using std::cos;
+using std::sin;
+using std::tan;
+}  // namespace
+
+Model MakeModel(const Vehicle& v, const std::string& source) {
+  ValidateVehicle(v, source);
+  Model m;
+  m.vehicle = v;
+  m.M_rb = RigidBodyMass(v);
+  m.M_a = 0.5 * (v.added_mass + v.added_mass.transpose());
+  m.M = m.M_rb + m.M_a;
+  m.M_inv = m.M.inverse();
+  m.thrust_map = v.thruster_gain * v.thruster_matrix;
+  // 0.01 rad from +-90 deg: closer than that, 1/cos(theta) amplifies rounding by > 100x.
+  m.euler_margin_cos = std::sin(0.01);
+  return m;
+}
+
+template <typename S>
+Mat3T<S> Skew(const Vec3T<S>& a) {
+  Mat3T<S> s;
+  s << S(0), -a(2), a(1), a(2), S(0), -a(0), -a(1), a(0), S(0);
+  return s;
+}
+
+template <typename S>
+Mat6T<S> CoriolisMatrix(const Mat6& Mp, const Vec6T<S>& nu) {
+  const Vec3T<S> nu1 = nu.template head<3>();
+  const Vec3T<S> nu2 = nu.template tail<3>();
+  const Vec3T<S> a = Mp.topLeftCorner<3, 3>().cast<S>() * nu1 + Mp.topRightCorner<3, 3>().cast<S>() * nu2;
+  const Vec3T<S> b =
+      Mp.bottomLeftCorner<3, 3>().cast<S>() * nu1 + Mp.bottomRightCorner<3, 3>().cast<S>() * nu2;
+  Mat6T<S> c = Mat6T<S>::Zero();
+  c.template topRightCorner<3, 3>() = -Skew<S>(a);
+  c.template bottomLeftCorner<3, 3>() = -Skew<S>(a);
+  c.template bottomRightCorner<3, 3>() = -Skew<S>(b);
+  return c;
+}
+
+template <typename S>
+Vec6T<S> CoriolisForce(const Mat6& Mp, const Vec6T<S>& nu) {
+  const Vec3T<S> nu1 = nu.template head<3>();
+  const Vec3T<S> nu2 = nu.template tail<3>();
+  const Vec6T<S> mnu = Mp.cast<S>() * nu;
+  const Vec3T<S> a = mnu.template head<3>();
+  const Vec3T<S> b = mnu.template tail<3>();
+  Vec6T<S> f;
+  f.template head<3>() = nu2.cross(a);
+  f.template tail<3>() = nu1.cross(a) + nu2.cross(b);
+  return f;
+}
+
+template <typename S>
+Mat6T<S> DampingMatrix(const Vehicle& v, const Vec6T<S>& nu) {
+  Vec6T<S> absnu;
+  for (int i = 0; i < 6; ++i) absnu(i) = abs(nu(i));
+  return v.linear_damping.cast<S>() + v.quadratic_damping.cast<S>() * absnu.asDiagonal();
+}
+
+template <typename S>
+Vec6T<S> DampingForce(const Vehicle& v, const Vec6T<S>& nu) {
+  Vec6T<S> q;
+  for (int i = 0; i < 6; ++i) q(i) = abs(nu(i)) * nu(i);
+  return v.linear_damping.cast<S>() * nu + v.quadratic_damping.cast<S>() * q;
+}
+
+template <typename S>
+Vec6T<S> Restoring(const Vehicle& v, const Vec6T<S>& eta) {
+  const S sphi = sin(eta(3)), cphi = cos(eta(3));
+  const S sth = sin(eta(4)), cth = cos(eta(4));
+  const double W = v.weight_N, B = v.buoyancy_N;
+  const Vec3& rg = v.r_g_m;
+  const Vec3& rb = v.r_b_m;
+  const double xm = rg.x() * W - rb.x() * B;
+  const double ym = rg.y() * W - rb.y() * B;
+  const double zm = rg.z() * W - rb.z() * B;
+  Vec6T<S> g;
+  g(0) = (W - B) * sth;
+  g(1) = -(W - B) * cth * sphi;
+  g(2) = -(W - B) * cth * cphi;
+  g(3) = -ym * cth * cphi + zm * cth * sphi;
+  g(4) = zm * sth + xm * cth * cphi;
+  g(5) = -xm * cth * sphi - ym * sth;
+  return g;
+}
+
+template <typename S>
+Mat3T<S> RotationBodyToNed(const Vec3T<S>& e) {
+  const S cf = cos(e(0)), sf = sin(e(0));
+  const S ct = cos(e(1)), st = sin(e(1));
+  const S cp = cos(e(2)), sp = sin(e(2));
+  Mat3T<S> r;
+  r << cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st,  //
+      sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf,   // erratum 2: c(phi), not c(theta)
+      -st, ct * sf, ct * cf;
+  return r;
+}
+
+template <typename S>
+Mat3T<S> EulerRateTransform(const Vec3T<S>& e) {
+  const S cf = cos(e(0)), sf = sin(e(0));
+  const S ct = cos(e(1)), tt = tan(e(1));
+  Mat3T<S> t;
+  t << S(1), sf * tt, cf * tt,  //
+      S(0), cf, -sf,            //
+      S(0), sf / ct, cf / ct;
+  return t;
+}
+
+template <typename S>
+Mat6T<S> KinematicsMatrix(const Vec6T<S>& eta) {
+  const Vec3T<S> e = eta.template tail<3>();
+  Mat6T<S> j = Mat6T<S>::Zero();
+  j.template topLeftCorner<3, 3>() = RotationBodyToNed<S>(e);
+  j.template bottomRightCorner<3, 3>() = EulerRateTransform<S>(e);
+  return j;
+}
+
+template <typename S>
+Vec12T<S> StateDerivative(const Model& model, const Vec12T<S>& x, const Vec6T<S>& tau,
+                          const Vec3& current_ned) {
+  const Vec6T<S> eta = x.template head<6>();
+  const Vec6T<S> nu = x.template tail<6>();
+  const Vec3T<S> euler = eta.template tail<3>();
+  const Vec3T<S> v1 = nu.template head<3>();
+  const Vec3T<S> w = nu.template tail<3>();
+  const Mat3T<S> R = RotationBodyToNed<S>(euler);
+  const Vehicle& veh = model.vehicle;
+
+  Vec6T<S> forces = tau - CoriolisForce<S>(model.M_rb, nu) - Restoring<S>(veh, eta);
+  if (current_ned.isZero()) {
+    forces -= CoriolisForce<S>(model.M_a, nu) + DampingForce<S>(veh, nu);
+  } else {
+    // nu_c = [R^T v_c; 0]; for an irrotational current fixed in NED, d/dt(R^T v_c) = -w x (R^T v_c),
+    // so M_A nu_r_dot = M_A nu_dot - M_A nu_c_dot moves M_A nu_c_dot to the force side.
+    const Vec3T<S> vc_body = R.transpose() * current_ned.cast<S>();
+    Vec6T<S> nu_r = nu;
+    nu_r.template head<3>() -= vc_body;
+    Vec6T<S> nuc_dot = Vec6T<S>::Zero();
+    nuc_dot.template head<3>() = -w.cross(vc_body);
+    forces -= CoriolisForce<S>(model.M_a, nu_r) + DampingForce<S>(veh, nu_r);
+    forces += model.M_a.cast<S>() * nuc_dot;
+  }
+
+  Vec12T<S> xdot;
+  xdot.template head<3>() = R * v1;
+  xdot.template segment<3>(3) = EulerRateTransform<S>(euler) * w;
+  xdot.template tail<6>() = model.M_inv.cast<S>() * forces;
+  return xdot;
+}
+
+Vec6 ThrusterWrench(const Model& model, const VecX& command_V, VecX* saturated) {
+  const Vehicle& v = model.vehicle;
+  VecX sat = command_V.cwiseMax(v.command_min_V).cwiseMin(v.command_max_V);
+  Vec6 tau = model.thrust_map * sat;
+  if (saturated != nullptr) *saturated = std::move(sat);
+  return tau;
+}
+
+double KineticEnergy(const Model& model, const Vec6& nu) { return 0.5 * nu.dot(model.M * nu); }
+
+double RestoringPotential(const Vehicle& v, const Vec6& eta) {
+  const Mat3 R = RotationBodyToNed<double>(eta.tail<3>());
+  const double zg = R.row(2).dot(v.r_g_m);
+  const double zb = R.row(2).dot(v.r_b_m);
+  return (v.buoyancy_N - v.weight_N) * eta(2) + v.buoyancy_N * zb - v.weight_N * zg;
+}
+
+#define ROVBENCH_INSTANTIATE(S)                                                              \
+  template Mat3T<S> Skew<S>(const Vec3T<S>&);                                                \
+  template Mat6T<S> CoriolisMatrix<S>(const Mat6&, const Vec6T<S>&);                         \
+  template Vec6T<S> CoriolisForce<S>(const Mat6&, const Vec6T<S>&);                          \
+  template Mat6T<S> DampingMatrix<S>(const Vehicle&, const Vec6T<S>&);                       \
+  template Vec6T<S> DampingForce<S>(const Vehicle&, const Vec6T<S>&);                        \
+  template Vec6T<S> Restoring<S>(const Vehicle&, const Vec6T<S>&);                           \
+  template Mat3T<S> RotationBodyToNed<S>(const Vec3T<S>&);                                   \
+  template Mat3T<S> EulerRateTransform<S>(const Vec3T<S>&);                                  \
+  template Mat6T<S> KinematicsMatrix<S>(const Vec6T<S>&);                                    \
+  template Vec12T<S> StateDerivative<S>(const Model&, const Vec12T<S>&, const Vec6T<S>&,     \
+                                        const Vec3&);
+
+ROVBENCH_INSTANTIATE(double)
+using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+ROVBENCH_INSTANTIATE(AD)
+#undef ROVBENCH_INSTANTIATE
+
+}  // namespace rovbench

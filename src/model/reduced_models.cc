@@ -1,0 +1,90 @@
+#include "rovbench/model/reduced_models.h"
+
+#include <Eigen/LU>
+#include <fmt/format.h>
+
+#include "rovbench/model/errors.h"
+
+namespace rovbench {
+
+Vec6 GeneralizedForces(const Model& model, const Vec12& x, const Vec6& tau, const Vec3& current_ned) {
+  // M nu_dot = f: recover f from the full right-hand side so that the force terms exist once.
+  const Vec12 xdot = StateDerivative<double>(model, x, tau, current_ned);
+  return model.M * xdot.tail<6>();
+}
+
+ReducedModel MakeReducedModel(const Model& full, Plane plane) {
+  ReducedModel rm;
+  rm.plane = plane;
+  rm.full = &full;
+  switch (plane) {
+    case Plane::StationKeeping:
+      rm.name = "station-keeping";
+      rm.dofs = {0, 1, 2, 5};
+      break;
+    case Plane::Horizontal:
+      rm.name = "horizontal";
+      rm.dofs = {0, 1, 5};
+      break;
+    case Plane::Vertical:
+      rm.name = "vertical";
+      rm.dofs = {0, 2, 4};
+      break;
+  }
+  const int k = rm.dof_count();
+  for (int i : rm.dofs) rm.state_names.emplace_back(kStateNames[i]);
+  for (int i : rm.dofs) rm.state_names.emplace_back(kStateNames[6 + i]);
+  rm.M.resize(k, k);
+  rm.thrust_map.resize(k, full.thrust_map.cols());
+  for (int a = 0; a < k; ++a) {
+    for (int b = 0; b < k; ++b) rm.M(a, b) = full.M(rm.dofs[a], rm.dofs[b]);
+    rm.thrust_map.row(a) = full.thrust_map.row(rm.dofs[a]);
+  }
+  rm.M_inv = rm.M.inverse();
+  return rm;
+}
+
+Plane ParsePlane(const std::string& name) {
+  if (name == "station-keeping") return Plane::StationKeeping;
+  if (name == "horizontal") return Plane::Horizontal;
+  if (name == "vertical") return Plane::Vertical;
+  throw InputError(fmt::format("'{}' is not a reduced model (station-keeping, horizontal, vertical)", name));
+}
+
+Vec12 EmbedState(const ReducedModel& rm, const VecX& xr) {
+  const int k = rm.dof_count();
+  Vec12 x = Vec12::Zero();
+  for (int a = 0; a < k; ++a) {
+    x(rm.dofs[a]) = xr(a);
+    x(6 + rm.dofs[a]) = xr(k + a);
+  }
+  return x;
+}
+
+VecX RestrictState(const ReducedModel& rm, const Vec12& x) {
+  const int k = rm.dof_count();
+  VecX xr(2 * k);
+  for (int a = 0; a < k; ++a) {
+    xr(a) = x(rm.dofs[a]);
+    xr(k + a) = x(6 + rm.dofs[a]);
+  }
+  return xr;
+}
+
+VecX ReducedDerivative(const ReducedModel& rm, const VecX& xr, const VecX& tau_r) {
+  const int k = rm.dof_count();
+  const Vec12 x = EmbedState(rm, xr);
+  Vec6 tau = Vec6::Zero();
+  for (int a = 0; a < k; ++a) tau(rm.dofs[a]) = tau_r(a);
+  const Vec6 f = GeneralizedForces(*rm.full, x, tau, Vec3::Zero());
+  const Vec6 eta_dot = KinematicsMatrix<double>(Vec6(x.head<6>())) * x.tail<6>();
+  VecX fr(k), xdot(2 * k);
+  for (int a = 0; a < k; ++a) {
+    fr(a) = f(rm.dofs[a]);
+    xdot(a) = eta_dot(rm.dofs[a]);
+  }
+  xdot.tail(k) = rm.M_inv * fr;
+  return xdot;
+}
+
+}  // namespace rovbench

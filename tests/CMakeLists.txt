@@ -1,0 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(rovbench_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE rovbench::io GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    ROVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROVBENCH_CLI="$<TARGET_FILE:rovbench>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+rovbench_test(test_model
+  model/vehicle_test.cc
+  model/dynamics_test.cc
+  model/energy_test.cc
+  model/reduced_models_test.cc
+)
+rovbench_test(test_sim
+  sim/simulator_test.cc
+  sim/open_loop_test.cc
+)
+rovbench_test(test_analysis analysis/book_linear_test.cc)
+rovbench_test(test_io
+  io/vehicle_yaml_test.cc
+  io/scenario_yaml_test.cc
+  io/results_test.cc
+)
+rovbench_test(test_cli cli/cli_test.cc)
+add_dependencies(test_cli rovbench)

@@ -1,0 +1,157 @@
+// The rovbench command line, run as a user runs it: exit status, messages, files.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "rovbench/io/results.h"
+#include "rovbench/io/vehicle_yaml.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace rovbench {
+namespace {
+
+struct CmdResult {
+  int status;
+  std::string output;  // stdout and stderr together
+};
+
+CmdResult Rovbench(const std::string& args) {
+  const std::string cmd = std::string(ROVBENCH_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p) != nullptr) out += buf.data();
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("rovbench_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    std::ofstream(Path(name)) << text;
+    return Path(name);
+  }
+  int FileCount() const { return static_cast<int>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator())); }
+  fs::path dir_;
+};
+
+TEST_F(Cli, SimulateWritesCsvMatAndPlot) {
+  const CmdResult r = Rovbench("simulate --voltages 0,0,2,2,0,0 --duration 300 --out " + Path("heave.csv") + " --plot " +
+                         Path("heave.png"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("w 0.1109 m/s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("wall time"), std::string::npos);
+  const SimulationResult res = ReadResultCsv(Path("heave.csv"));
+  EXPECT_EQ(res.samples(), 3001);
+  EXPECT_NEAR(res.states(8, 3000), 0.1109, 2e-4);
+  EXPECT_EQ(res.commands(2, 10), 2.0);
+  std::ifstream csv(Path("heave.csv"));
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,u1,u2,u3,u4,u5,u6");
+  EXPECT_GT(fs::file_size(Path("heave.png")), 10000u);
+  const CmdResult m = Rovbench("simulate --voltages 0,0,2,2,0,0 --duration 10 --solver rk4 --step 0.01 --quiet --out " +
+                         Path("heave.mat"));
+  ASSERT_EQ(m.status, 0) << m.output;
+  EXPECT_TRUE(m.output.empty()) << m.output;
+  EXPECT_GT(fs::file_size(Path("heave.mat")), 1000u);
+}
+
+TEST_F(Cli, ScenarioFileAndFlagsOverrideIt) {
+  const std::string sc = Write("s.yaml", "duration_s: 5\nsample_time_s: 0.5\ninputs: {constant_V: [5, 5, 0, 0, 0, 0]}\n");
+  const CmdResult r = Rovbench("simulate --scenario " + sc + " --duration 2 --out " + Path("o.csv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const SimulationResult res = ReadResultCsv(Path("o.csv"));
+  EXPECT_EQ(res.samples(), 5);  // 0, 0.5, ..., 2
+  EXPECT_EQ(res.commands(0, 0), 5.0);
+}
+
+TEST_F(Cli, VehicleShowLoadsBackAndMatchesTheShippedFile) {
+  const CmdResult builtin = Rovbench("vehicle show");
+  ASSERT_EQ(builtin.status, 0) << builtin.output;
+  const Vehicle v = VehicleFromYaml(builtin.output, "show");
+  EXPECT_TRUE(test::Near(v.thruster_matrix, BenchmarkVehicle().thruster_matrix, 0.0));
+  const CmdResult shipped = Rovbench("vehicle show --vehicle " + std::string(ROVBENCH_SOURCE_DIR) +
+                               "/vehicles/chin2020_benchmark.yaml");
+  ASSERT_EQ(shipped.status, 0) << shipped.output;
+  EXPECT_EQ(shipped.output, builtin.output);
+}
+
+TEST_F(Cli, OtherVehicleFromFile) {
+  std::string text = Rovbench("vehicle show").output;
+  text.replace(text.find("mass_kg: 75"), 11, "mass_kg: 90");
+  const std::string file = Write("heavy.yaml", text);
+  const CmdResult r = Rovbench("simulate --vehicle " + file + " --voltages 1,1,1,1,1,1 --duration 1");
+  EXPECT_EQ(r.status, 0) << r.output;
+}
+
+struct BadCase {
+  std::string args;
+  std::string fragment;
+};
+
+TEST_F(Cli, BadFlagsAndFilesExitWithStatus2AndSayWhat) {
+  const std::string badveh = Write("bad.yaml", "name: x\nmass_kg: 75\nwingspan_m: 3\n");
+  const std::string badsc = Write("bad_s.yaml", "duration_s: 10\ninputs: {constant_V: [1, 2]}\n");
+  const std::vector<BadCase> cases = {
+      {"simulate --duration abc", "--duration"},
+      {"simulate --voltages 1,2,x,4,5,6", "--voltages: 'x' is not a finite number"},
+      {"simulate --voltages 1,2,3", "3 values given"},
+      {"simulate --solver euler", "--solver"},
+      {"simulate --rtol -1", "solver.rtol"},
+      {"simulate --initial 1,2,3", "--initial"},
+      {"simulate --frobnicate", "frobnicate"},
+      {"simulate --vehicle " + badveh, badveh + ":3: wingspan_m: unknown key"},
+      {"simulate --vehicle " + Path("missing.yaml"), "missing.yaml: cannot open file"},
+      {"simulate --scenario " + badsc, badsc + ":2: inputs.constant_V: expected 6 numbers"},
+      {"simulate --out " + Path("o.txt"), "--out"},
+      {"simulate --plot " + Path("o.jpg"), "--plot"},
+      {"simulate --out " + Path("no/such/dir/o.csv") + " --duration 1", "cannot write"},
+      {"bogus", "bogus"},
+  };
+  for (const BadCase& c : cases) {
+    const CmdResult r = Rovbench(c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.fragment), std::string::npos) << c.args << "\n" << r.output;
+  }
+  EXPECT_EQ(FileCount(), 2);  // only the two inputs: nothing was written
+}
+
+TEST_F(Cli, RunFailureExitsWithStatus1AndLeavesNoOutput) {
+  std::string text = Rovbench("vehicle show").output;
+  text.replace(text.find("gain_N_per_V: 1"), 15, "gain_N_per_V: 1e306");
+  const std::string veh = Write("wild.yaml", text);
+  const CmdResult r = Rovbench("simulate --vehicle " + veh + " --voltages 100,100,100,100,100,100 --duration 5 --out " +
+                         Path("o.csv") + " --plot " + Path("o.png"));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("non-finite"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("t = "), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("o.csv")));
+  EXPECT_FALSE(fs::exists(Path("o.png")));
+  EXPECT_EQ(FileCount(), 1);
+}
+
+TEST_F(Cli, HelpExitsZero) {
+  const CmdResult r = Rovbench("simulate --help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("--sample-time"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rovbench

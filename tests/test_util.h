@@ -1,0 +1,52 @@
+// Shared test helpers: matrix comparison with absolute and relative bounds, seeded random states.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+
+#include "rovbench/model/types.h"
+
+namespace rovbench::test {
+
+/// |a - b| <= abs_tol + rel_tol * |b| entry by entry; the message names the first bad entry.
+template <typename A, typename B>
+::testing::AssertionResult Near(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, double abs_tol,
+                                double rel_tol = 0.0) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) {
+    return ::testing::AssertionFailure() << "size " << a.rows() << "x" << a.cols() << " vs " << b.rows() << "x"
+                                         << b.cols();
+  }
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    for (Eigen::Index j = 0; j < a.cols(); ++j) {
+      const double x = a(i, j), y = b(i, j);
+      if (!(std::abs(x - y) <= abs_tol + rel_tol * std::abs(y))) {
+        return ::testing::AssertionFailure() << "entry (" << i << "," << j << "): " << x << " vs " << y
+                                             << " (abs_tol " << abs_tol << ", rel_tol " << rel_tol << ")";
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+/// Seeded generator so every test run draws the same states.
+inline std::mt19937_64& Rng() {
+  static std::mt19937_64 rng(20201234);
+  return rng;
+}
+
+inline double Uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(Rng()); }
+
+/// A random state with |position| <= 10 m, |phi|, |theta| <= 1.2 rad, any psi, |nu| <= 2.
+inline Vec12 RandomState() {
+  Vec12 x;
+  for (int i = 0; i < 3; ++i) x(i) = Uniform(-10, 10);
+  x(3) = Uniform(-1.2, 1.2);
+  x(4) = Uniform(-1.2, 1.2);
+  x(5) = Uniform(-3.1, 3.1);
+  for (int i = 6; i < 12; ++i) x(i) = Uniform(-2, 2);
+  return x;
+}
+
+}  // namespace rovbench::test
