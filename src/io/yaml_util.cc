@@ -50,7 +50,10 @@ void Ctx::OnlyKeys(std::initializer_list<const char*> allowed) const {
     const std::string k = kv.first.as<std::string>();
     if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; })) {
       std::string list;
-      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      for (const char* a : allowed) {
+        if (!list.empty()) list += ", ";
+        list += a;
+      }
       throw InputError(fmt::format("{}: {}: unknown key (allowed: {})", Where(source, kv.first),
                                    key.empty() ? k : key + "." + k, list));
     }
@@ -64,7 +67,8 @@ double Ctx::Number() const {
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(begin, &end);
-  if (end == begin || *end != '\0' || errno == ERANGE) Fail(fmt::format("'{}' is not a number", s));
+  if (end == begin || *end != '\0') Fail(fmt::format("'{}' is not a number", s));
+  if (errno == ERANGE && std::abs(v) > 1.0) Fail(fmt::format("'{}' is out of range for a double", s));
   if (!std::isfinite(v)) Fail(fmt::format("'{}' is not a finite number", s));
   return v;
 }

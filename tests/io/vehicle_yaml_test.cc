@@ -2,9 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <regex>
-#include <sstream>
 
 #include "rovbench/model/errors.h"
 #include "test_util.h"
@@ -30,13 +28,6 @@ void ExpectSame(const Vehicle& a, const Vehicle& b) {
   EXPECT_TRUE(test::Near(a.command_max_V, b.command_max_V, 0.0));
 }
 
-std::string ReadFile(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 const std::string kBenchFile = std::string(ROVBENCH_SOURCE_DIR) + "/vehicles/chin2020_benchmark.yaml";
 
 TEST(VehicleYaml, ShippedBenchmarkFileIsTheBuiltInVehicleExactly) {
@@ -50,7 +41,7 @@ TEST(VehicleYaml, ShowOutputLoadsBackIdentically) {
   v.name = "odd \"name\": with colon";
   v.r_g_m = Vec3(0.1, 1.0 / 3.0, -2e-17);
   v.added_mass(0, 4) = v.added_mass(4, 0) = 0.123456789012345678;
-  v.linear_damping(1, 5) = 0.7;
+  v.linear_damping(0, 1) = v.linear_damping(1, 0) = 0.7;
   v.thruster_gain = 0.1 + 0.2;
   ExpectSame(VehicleFromYaml(VehicleToYaml(v)), v);
 }
@@ -87,7 +78,8 @@ TEST(VehicleYaml, BadInputNamesFileLineAndKey) {
   ExpectError(good + "colour_rgb: [1, 2, 3]\n", {"v.yaml:", "colour_rgb", "unknown key"});
   ExpectError(Replace(good, "mass_kg: 75\n", ""), {"v.yaml", "mass_kg", "missing"});
   ExpectError(Replace(good, "mass_kg: 75", "mass_kg: heavy"), {"v.yaml:3:", "mass_kg", "not a number"});
-  ExpectError(Replace(good, "mass_kg: 75", "mass_kg: .nan"), {"mass_kg", "finite"});
+  ExpectError(Replace(good, "mass_kg: 75", "mass_kg: nan"), {"v.yaml:3:", "mass_kg", "not a finite number"});
+  ExpectError(Replace(good, "mass_kg: 75", "mass_kg: 1e999"), {"v.yaml:3:", "mass_kg", "out of range"});
   ExpectError(Replace(good, "center_of_buoyancy_m: [0, 0, -0.397]", "center_of_buoyancy_m: [0, -0.397]"),
               {"center_of_buoyancy_m", "expected 3 numbers"});
   ExpectError(Replace(good, "added_mass_si: [20.392", "added_mass_si: [-220.392"),

@@ -199,7 +199,9 @@ TEST(Dynamics, AutoDiffJacobianMatchesCentralDifferences) {
       jfd.col(j) = (StateDerivative<double>(m, xp, tau, vc) - StateDerivative<double>(m, xm, tau, vc)) / (2 * h);
     }
     EXPECT_TRUE(test::Near(jad, jfd, 1e-6, 1e-6));
-    for (int i = 0; i < 12; ++i) EXPECT_DOUBLE_EQ(fa(i).value(), StateDerivative<double>(m, x, tau, vc)(i));
+    // Values agree to rounding (the AutoDiff expression tree reorders a few operations).
+    EXPECT_TRUE(test::Near(Vec12(fa.unaryExpr([](const AD& a) { return a.value(); })),
+                           StateDerivative<double>(m, x, tau, vc), 1e-13, 1e-13));
   }
 }
 

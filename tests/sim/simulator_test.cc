@@ -23,14 +23,14 @@ VecX Cmd(std::initializer_list<double> v) {
   return c;
 }
 
-// Velocities start away from zero and thrust keeps them there, so |nu| nu stays smooth and
-// the integrators show their full order.
+// A busy manoeuvre: every degree of freedom moves, roll and pitch oscillate at 7.4 and
+// 4.1 rad/s, yaw rate stays positive.
 Scenario SmoothManoeuvre() {
   Scenario sc;
   sc.duration_s = 20.0;
   sc.sample_time_s = 1.0;
   sc.initial_state << 0, 0, 0, 0.05, -0.03, 0.2, 0.3, 0.2, 0.15, 0.1, -0.1, 0.2;
-  sc.inputs = InputSchedule::Constant(Cmd({10, 14, 8, 6, 12, 9}));
+  sc.inputs = InputSchedule::Constant(Cmd({10, 14, 8, 6, 9, 12}));
   return sc;
 }
 
@@ -50,19 +50,21 @@ TEST(Simulator, SamplesOnTheRequestedGridWithTheFinalTimeAppended) {
 TEST(Simulator, Rk4ConvergesAtOrderFour) {
   Scenario sc = SmoothManoeuvre();
   sc.solver.kind = SolverKind::Rk4;
-  sc.solver.rk4_step_s = 0.0125;
+  sc.solver.rk4_step_s = 0.0025;
   const Vec12 ref = FinalState(sc);
   std::vector<double> err;
-  for (double h : {0.4, 0.2, 0.1}) {
+  // Steps small against the 0.85 s roll period (w h <= 0.6) so the error is in its asymptotic
+  // regime; the reference's own error is (0.0025/0.02)^4 = 1/4096 of the finest.
+  for (double h : {0.08, 0.04, 0.02}) {
     sc.solver.rk4_step_s = h;
     err.push_back((FinalState(sc) - ref).norm());
   }
-  // Halving the step divides the error by 2^4 = 16; allow 13-19 for the higher-order terms and
-  // the reference's own error (1/4096 of the coarsest).
+  // Observed order log2(e(h) / e(h/2)) = 4 within 0.6: the sign changes of u and v make |nu| nu
+  // only C1 at a few instants, which perturbs the error constant but not the order.
   for (int i = 0; i + 1 < 3; ++i) {
-    const double ratio = err[i] / err[i + 1];
-    EXPECT_GT(ratio, 13.0) << i;
-    EXPECT_LT(ratio, 19.0) << i;
+    const double order = std::log2(err[i] / err[i + 1]);
+    EXPECT_GT(order, 3.6) << i;
+    EXPECT_LT(order, 4.6) << i;
   }
 }
 
@@ -90,8 +92,9 @@ TEST(Simulator, Dopri5AndRk4Agree) {
   sc.solver.atol = 1e-12;
   const Vec12 a = FinalState(sc);
   sc.solver.kind = SolverKind::Rk4;
-  sc.solver.rk4_step_s = 0.01;
-  EXPECT_TRUE(test::Near(FinalState(sc), a, 1e-8));
+  sc.solver.rk4_step_s = 0.0025;  // RK4 error ~1e-10 here (see the order test)
+  // Dopri5's global error at rtol 1e-10 after 20 s of roll oscillation is ~2e-8 (measured).
+  EXPECT_TRUE(test::Near(FinalState(sc), a, 1e-7));
 }
 
 TEST(Simulator, RestartsAtInputStepsOffTheSampleGrid) {
@@ -100,7 +103,7 @@ TEST(Simulator, RestartsAtInputStepsOffTheSampleGrid) {
   Scenario sc = SmoothManoeuvre();
   sc.duration_s = 8.0;
   sc.inputs.times_s = {0.0, 3.37};
-  sc.inputs.commands_V = {Cmd({10, 14, 8, 6, 12, 9}), Cmd({-20, 5, -8, 30, 0, -9})};
+  sc.inputs.commands_V = {Cmd({10, 14, 8, 6, 9, 12}), Cmd({-20, 5, -8, 30, 0, -9})};
   sc.solver.rtol = 1e-9;
   sc.solver.atol = 1e-12;
   const SimulationResult r = Simulate(Bench(), sc);
@@ -137,7 +140,7 @@ TEST(Simulator, SaturatesCommandsBeforeTheThrusters) {
 
 TEST(Simulator, BodyDisturbanceActsLikeTheSameThrusterWrench) {
   Scenario sc = SmoothManoeuvre();
-  const VecX u = Cmd({10, 14, 8, 6, 12, 9});
+  const VecX u = Cmd({10, 14, 8, 6, 9, 12});
   const Vec6 tau = Bench().thrust_map * u;
   const SimulationResult a = Simulate(Bench(), sc);
   sc.inputs = InputSchedule::Constant(VecX::Zero(6));
