@@ -69,25 +69,32 @@ void BM_Rk4Step(benchmark::State& st) {
 }
 BENCHMARK(BM_Rk4Step);
 
-void BM_OpenLoop300s_Dopri5(benchmark::State& st) {
-  const Scenario sc = OpenLoop300(SolverKind::Dopri5);
-  long evals = 0;
+// Runs reuse one result buffer, as a Monte Carlo loop does.
+void RunOpenLoop(benchmark::State& st, SolverKind k) {
+  const Scenario sc = OpenLoop300(k);
+  SimulationResult r;
   for (auto _ : st) {
-    SimulationResult r = Simulate(Bench(), sc);
-    evals = r.rhs_evaluations;
+    Simulate(Bench(), sc, &r);
     benchmark::DoNotOptimize(r.states.data());
   }
-  st.counters["rhs_evals"] = static_cast<double>(evals);
+  st.counters["rhs_evals"] = static_cast<double>(r.rhs_evaluations);
+  st.counters["steps"] = static_cast<double>(r.steps);
 }
+
+void BM_OpenLoop300s_Dopri5(benchmark::State& st) { RunOpenLoop(st, SolverKind::Dopri5); }
 BENCHMARK(BM_OpenLoop300s_Dopri5)->Unit(benchmark::kMillisecond);
 
-void BM_OpenLoop300s_Rk4(benchmark::State& st) {
-  const Scenario sc = OpenLoop300(SolverKind::Rk4);
+// A fresh result per run: the allocation and first touch of 3001 x 18 doubles included.
+void BM_OpenLoop300s_Dopri5_FreshResult(benchmark::State& st) {
+  const Scenario sc = OpenLoop300(SolverKind::Dopri5);
   for (auto _ : st) {
     SimulationResult r = Simulate(Bench(), sc);
     benchmark::DoNotOptimize(r.states.data());
   }
 }
+BENCHMARK(BM_OpenLoop300s_Dopri5_FreshResult)->Unit(benchmark::kMillisecond);
+
+void BM_OpenLoop300s_Rk4(benchmark::State& st) { RunOpenLoop(st, SolverKind::Rk4); }
 BENCHMARK(BM_OpenLoop300s_Rk4)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -28,6 +28,10 @@ Model MakeModel(const Vehicle& v, const std::string& source) {
   m.thrust_map = v.thruster_gain * v.thruster_matrix;
   // 0.01 rad from +-90 deg: closer than that, 1/cos(theta) amplifies rounding by > 100x.
   m.euler_margin_cos = std::sin(0.01);
+  auto is_diag = [](const Mat6& d) { return Mat6(d - Mat6(d.diagonal().asDiagonal())).isZero(0.0); };
+  m.diagonal_damping = is_diag(v.linear_damping) && is_diag(v.quadratic_damping);
+  m.linear_damping_diag = v.linear_damping.diagonal();
+  m.quadratic_damping_diag = v.quadratic_damping.diagonal();
   return m;
 }
 
@@ -79,10 +83,19 @@ Vec6T<S> DampingForce(const Vehicle& v, const Vec6T<S>& nu) {
   return v.linear_damping.cast<S>() * nu + v.quadratic_damping.cast<S>() * q;
 }
 
+namespace {
+
+// sin and cos of the three Euler angles, computed once per right-hand side: R, T_theta and
+// g(eta) share them (the trigonometry was half the cost of BM_Rhs before sharing).
 template <typename S>
-Vec6T<S> Restoring(const Vehicle& v, const Vec6T<S>& eta) {
-  const S sphi = sin(eta(3)), cphi = cos(eta(3));
-  const S sth = sin(eta(4)), cth = cos(eta(4));
+struct EulerTrig {
+  S sf, cf, st, ct, sp, cp;
+  explicit EulerTrig(const Vec3T<S>& e)
+      : sf(sin(e(0))), cf(cos(e(0))), st(sin(e(1))), ct(cos(e(1))), sp(sin(e(2))), cp(cos(e(2))) {}
+};
+
+template <typename S>
+Vec6T<S> RestoringFromTrig(const Vehicle& v, const EulerTrig<S>& t) {
   const double W = v.weight_N, B = v.buoyancy_N;
   const Vec3& rg = v.r_g_m;
   const Vec3& rb = v.r_b_m;
@@ -90,61 +103,85 @@ Vec6T<S> Restoring(const Vehicle& v, const Vec6T<S>& eta) {
   const double ym = rg.y() * W - rb.y() * B;
   const double zm = rg.z() * W - rb.z() * B;
   Vec6T<S> g;
-  g(0) = (W - B) * sth;
-  g(1) = -(W - B) * cth * sphi;
-  g(2) = -(W - B) * cth * cphi;
-  g(3) = -ym * cth * cphi + zm * cth * sphi;
-  g(4) = zm * sth + xm * cth * cphi;
-  g(5) = -xm * cth * sphi - ym * sth;
+  g(0) = (W - B) * t.st;
+  g(1) = -(W - B) * t.ct * t.sf;
+  g(2) = -(W - B) * t.ct * t.cf;
+  g(3) = -ym * t.ct * t.cf + zm * t.ct * t.sf;
+  g(4) = zm * t.st + xm * t.ct * t.cf;
+  g(5) = -xm * t.ct * t.sf - ym * t.st;
   return g;
 }
 
 template <typename S>
-Mat3T<S> RotationBodyToNed(const Vec3T<S>& e) {
-  const S cf = cos(e(0)), sf = sin(e(0));
-  const S ct = cos(e(1)), st = sin(e(1));
-  const S cp = cos(e(2)), sp = sin(e(2));
+Mat3T<S> RotationFromTrig(const EulerTrig<S>& t) {
   Mat3T<S> r;
-  r << cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st,  //
-      sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf,   // erratum 2: c(phi), not c(theta)
-      -st, ct * sf, ct * cf;
+  r << t.cp * t.ct, -t.sp * t.cf + t.cp * t.st * t.sf, t.sp * t.sf + t.cp * t.cf * t.st,  //
+      t.sp * t.ct, t.cp * t.cf + t.sf * t.st * t.sp, -t.cp * t.sf + t.st * t.sp * t.cf,   // erratum 2: c(phi)
+      -t.st, t.ct * t.sf, t.ct * t.cf;
   return r;
 }
 
 template <typename S>
+Mat3T<S> EulerRateFromTrig(const EulerTrig<S>& t) {
+  const S tt = t.st / t.ct;
+  Mat3T<S> m;
+  m << S(1), t.sf * tt, t.cf * tt,  //
+      S(0), t.cf, -t.sf,            //
+      S(0), t.sf / t.ct, t.cf / t.ct;
+  return m;
+}
+
+}  // namespace
+
+template <typename S>
+Vec6T<S> Restoring(const Vehicle& v, const Vec6T<S>& eta) {
+  return RestoringFromTrig<S>(v, EulerTrig<S>(Vec3T<S>(eta.template tail<3>())));
+}
+
+template <typename S>
+Mat3T<S> RotationBodyToNed(const Vec3T<S>& e) {
+  return RotationFromTrig<S>(EulerTrig<S>(e));
+}
+
+template <typename S>
 Mat3T<S> EulerRateTransform(const Vec3T<S>& e) {
-  const S cf = cos(e(0)), sf = sin(e(0));
-  const S ct = cos(e(1)), tt = tan(e(1));
-  Mat3T<S> t;
-  t << S(1), sf * tt, cf * tt,  //
-      S(0), cf, -sf,            //
-      S(0), sf / ct, cf / ct;
-  return t;
+  return EulerRateFromTrig<S>(EulerTrig<S>(e));
 }
 
 template <typename S>
 Mat6T<S> KinematicsMatrix(const Vec6T<S>& eta) {
-  const Vec3T<S> e = eta.template tail<3>();
+  const EulerTrig<S> t(Vec3T<S>(eta.template tail<3>()));
   Mat6T<S> j = Mat6T<S>::Zero();
-  j.template topLeftCorner<3, 3>() = RotationBodyToNed<S>(e);
-  j.template bottomRightCorner<3, 3>() = EulerRateTransform<S>(e);
+  j.template topLeftCorner<3, 3>() = RotationFromTrig<S>(t);
+  j.template bottomRightCorner<3, 3>() = EulerRateFromTrig<S>(t);
   return j;
 }
+
+namespace {
+template <typename S>
+Vec6T<S> ModelDamping(const Model& m, const Vec6T<S>& nu) {
+  if (!m.diagonal_damping) return DampingForce<S>(m.vehicle, nu);
+  Vec6T<S> f;
+  for (int i = 0; i < 6; ++i) f(i) = (m.linear_damping_diag(i) + m.quadratic_damping_diag(i) * abs(nu(i))) * nu(i);
+  return f;
+}
+}  // namespace
 
 template <typename S>
 Vec12T<S> StateDerivative(const Model& model, const Vec12T<S>& x, const Vec6T<S>& tau,
                           const Vec3& current_ned) {
-  const Vec6T<S> eta = x.template head<6>();
   const Vec6T<S> nu = x.template tail<6>();
-  const Vec3T<S> euler = eta.template tail<3>();
   const Vec3T<S> v1 = nu.template head<3>();
   const Vec3T<S> w = nu.template tail<3>();
-  const Mat3T<S> R = RotationBodyToNed<S>(euler);
+  const EulerTrig<S> trig(Vec3T<S>(x.template segment<3>(3)));
+  const Mat3T<S> R = RotationFromTrig<S>(trig);
   const Vehicle& veh = model.vehicle;
 
-  Vec6T<S> forces = tau - CoriolisForce<S>(model.M_rb, nu) - Restoring<S>(veh, eta);
+  Vec6T<S> forces = tau - RestoringFromTrig<S>(veh, trig);
   if (current_ned.isZero()) {
-    forces -= CoriolisForce<S>(model.M_a, nu) + DampingForce<S>(veh, nu);
+    // C(nu) is linear in the inertia matrix, so C_RB(nu) nu + C_A(nu) nu = C_M(nu) nu: one
+    // product with M instead of two.
+    forces -= CoriolisForce<S>(model.M, nu) + ModelDamping<S>(model, nu);
   } else {
     // nu_c = [R^T v_c; 0]; for an irrotational current fixed in NED, d/dt(R^T v_c) = -w x (R^T v_c),
     // so M_A nu_r_dot = M_A nu_dot - M_A nu_c_dot moves M_A nu_c_dot to the force side.
@@ -153,23 +190,22 @@ Vec12T<S> StateDerivative(const Model& model, const Vec12T<S>& x, const Vec6T<S>
     nu_r.template head<3>() -= vc_body;
     Vec6T<S> nuc_dot = Vec6T<S>::Zero();
     nuc_dot.template head<3>() = -w.cross(vc_body);
-    forces -= CoriolisForce<S>(model.M_a, nu_r) + DampingForce<S>(veh, nu_r);
+    forces -= CoriolisForce<S>(model.M_rb, nu) + CoriolisForce<S>(model.M_a, nu_r) + ModelDamping<S>(model, nu_r);
     forces += model.M_a.cast<S>() * nuc_dot;
   }
 
   Vec12T<S> xdot;
   xdot.template head<3>() = R * v1;
-  xdot.template segment<3>(3) = EulerRateTransform<S>(euler) * w;
+  xdot.template segment<3>(3) = EulerRateFromTrig<S>(trig) * w;
   xdot.template tail<6>() = model.M_inv.cast<S>() * forces;
   return xdot;
 }
 
 Vec6 ThrusterWrench(const Model& model, const VecX& command_V, VecX* saturated) {
   const Vehicle& v = model.vehicle;
-  VecX sat = command_V.cwiseMax(v.command_min_V).cwiseMin(v.command_max_V);
-  Vec6 tau = model.thrust_map * sat;
-  if (saturated != nullptr) *saturated = std::move(sat);
-  return tau;
+  if (saturated == nullptr) return model.thrust_map * command_V.cwiseMax(v.command_min_V).cwiseMin(v.command_max_V);
+  *saturated = command_V.cwiseMax(v.command_min_V).cwiseMin(v.command_max_V);  // no allocation once sized
+  return model.thrust_map * *saturated;
 }
 
 double KineticEnergy(const Model& model, const Vec6& nu) { return 0.5 * nu.dot(model.M * nu); }

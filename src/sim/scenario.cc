@@ -53,6 +53,10 @@ VecX InputSchedule::At(double t) const {
   return out;
 }
 
+void InputSchedule::At(double t, VecX* out) const {
+  Interpolate(times_s, commands_V, t, interpolation == Interpolation::Linear, out);
+}
+
 void InputSchedule::AtInSegment(double t, double seg_start, double seg_end, VecX* out) const {
   if (interpolation == Interpolation::Previous) {
     Interpolate(times_s, commands_V, seg_start, false, out);

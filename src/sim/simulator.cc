@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <boost/numeric/odeint.hpp>
 #include <fmt/format.h>
 
@@ -29,6 +30,8 @@ Vec6 DisturbanceBodyWrench(const Disturbance& d, double t, const Vec6& eta) {
 
 namespace {
 
+constexpr double kThetaSafe = 1.5607963267948966;  // pi/2 - 0.01 [rad]
+
 struct Segment {
   double start = 0.0;
   double end = 0.0;
@@ -46,7 +49,9 @@ class Rhs {
   void operator()(const State& xs, State& dxs, double t) {
     ++evaluations_;
     const Eigen::Map<const Vec12> x(xs.data());
-    if (std::abs(std::cos(x(4))) < model_.euler_margin_cos) {
+    // |theta| < pi/2 - 0.01 settles the common case with one compare; only outside it is the
+    // cosine needed (theta may have wrapped past +-pi).
+    if (std::abs(x(4)) >= kThetaSafe && std::abs(std::cos(x(4))) < model_.euler_margin_cos) {
       throw RunError(fmt::format(
           "Euler kinematics singular at t = {:.6g} s: theta = {:.6g} rad ({:.4g} deg) is within 0.01 rad of +-90 deg",
           t, x(4), x(4) * 180.0 / 3.14159265358979323846));
@@ -56,7 +61,7 @@ class Rhs {
       tau = seg_.tau;
     } else {
       sc_.inputs.AtInSegment(t, seg_.start, seg_.end, &cmd_);
-      tau = ThrusterWrench(model_, cmd_, nullptr) +
+      tau = ThrusterWrench(model_, cmd_, &sat_) +
             DisturbanceBodyWrench(sc_.environment.disturbance, std::clamp(t, seg_.start, seg_.end), x.head<6>());
     }
     Eigen::Map<Vec12>(dxs.data()) = StateDerivative<double>(model_, x, tau, sc_.environment.current_ned_m_s);
@@ -68,7 +73,7 @@ class Rhs {
   const Model& model_;
   const Scenario& sc_;
   Segment seg_;
-  VecX cmd_;
+  VecX cmd_, sat_;  // reused buffers: no allocation per evaluation
   long evaluations_ = 0;
 };
 
@@ -125,31 +130,39 @@ void CheckFinite(const State& x, double t) {
 class Recorder {
  public:
   Recorder(const Model& model, const Scenario& sc, SimulationResult* r, const std::vector<double>& times)
-      : model_(model), sc_(sc), r_(r) {
+      : model_(model), sc_(sc), r_(r), cmd_(model.vehicle.thruster_count()), sat_(model.vehicle.thruster_count()) {
     const auto n = static_cast<Eigen::Index>(times.size());
-    r_->t = Eigen::Map<const VecX>(times.data(), n);
+    r_->t = Eigen::Map<const VecX>(times.data(), n);  // resize() below keeps storage of the same size
     r_->states.resize(12, n);
     r_->commands.resize(model.vehicle.thruster_count(), n);
   }
   void Record(Eigen::Index k, const State& x) {
     CheckFinite(x, r_->t(k));
     r_->states.col(k) = Eigen::Map<const Vec12>(x.data());
-    VecX sat;
-    ThrusterWrench(model_, sc_.inputs.At(r_->t(k)), &sat);
-    r_->commands.col(k) = sat;
+    sc_.inputs.At(r_->t(k), &cmd_);
+    ThrusterWrench(model_, cmd_, &sat_);
+    r_->commands.col(k) = sat_;
   }
 
  private:
   const Model& model_;
   const Scenario& sc_;
   SimulationResult* r_;
+  VecX cmd_, sat_;
 };
 
 }  // namespace
 
 SimulationResult Simulate(const Model& model, const Scenario& sc) {
+  SimulationResult r;
+  Simulate(model, sc, &r);
+  return r;
+}
+
+void Simulate(const Model& model, const Scenario& sc, SimulationResult* out) {
   const auto wall0 = std::chrono::steady_clock::now();
-  SimulationResult result;
+  SimulationResult& result = *out;
+  result.steps = 0;
   const std::vector<double> times = SampleTimes(sc);
   const std::vector<Segment> segs = Segments(model, sc);
   Recorder rec(model, sc, &result, times);
@@ -170,7 +183,7 @@ SimulationResult Simulate(const Model& model, const Scenario& sc) {
       while (next < times.size() && times[next] <= seg.end + eps) {
         const double ts = times[next];
         while (stepper.current_time() < ts - eps) {
-          stepper.do_step(rhs);
+          stepper.do_step(std::ref(rhs));
           ++result.steps;
           CheckFinite(stepper.current_state(), stepper.current_time());
         }
@@ -183,7 +196,7 @@ SimulationResult Simulate(const Model& model, const Scenario& sc) {
         ++next;
       }
       while (stepper.current_time() < seg.end - eps) {
-        stepper.do_step(rhs);
+        stepper.do_step(std::ref(rhs));
         ++result.steps;
         CheckFinite(stepper.current_state(), stepper.current_time());
       }
@@ -204,7 +217,7 @@ SimulationResult Simulate(const Model& model, const Scenario& sc) {
       const long n = std::max(1L, static_cast<long>(std::ceil(span / h - 1e-9)));
       const double he = span / static_cast<double>(n);
       for (long i = 0; i < n; ++i) {
-        stepper.do_step(rhs, x, t, he);
+        stepper.do_step(std::ref(rhs), x, t, he);
         t = (i + 1 == n) ? stop : t + he;
         ++result.steps;
       }
@@ -222,7 +235,6 @@ SimulationResult Simulate(const Model& model, const Scenario& sc) {
   }
   result.rhs_evaluations = rhs.evaluations();
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return result;
 }
 
 }  // namespace rovbench

@@ -25,6 +25,9 @@ struct Model {
   Mat6 M_inv;       ///< M^-1, precomputed: the hot path multiplies, never solves
   Mat6X thrust_map; ///< T F_T (6 x n): body wrench per command volt [N/V, N m/V]
   double euler_margin_cos = 0.0;  ///< |cos(theta)| below this stops Euler kinematics
+  bool diagonal_damping = false;  ///< D_L and D_Q diagonal (the book's case): 6 products, not 72
+  Vec6 linear_damping_diag;       ///< diag(D_L) when diagonal_damping
+  Vec6 quadratic_damping_diag;    ///< diag(D_Q) when diagonal_damping
 };
 
 /// Validates the vehicle (throws InputError naming `source`) and precomputes the model.

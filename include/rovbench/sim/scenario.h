@@ -23,6 +23,8 @@ struct InputSchedule {
   int thruster_count() const { return commands_V.empty() ? 0 : static_cast<int>(commands_V[0].size()); }
   /// Right-continuous value at t.
   VecX At(double t) const;
+  /// The same into a buffer (no allocation once `out` has the right size).
+  void At(double t, VecX* out) const;
   /// Value on the segment [seg_start, seg_end] with t clamped to it, so that a solver step that
   /// overshoots a breakpoint keeps integrating the segment's own (smooth) input.
   void AtInSegment(double t, double seg_start, double seg_end, VecX* out) const;

@@ -25,6 +25,11 @@ struct SimulationResult {
 /// The scenario must have been validated (ValidateScenario).
 SimulationResult Simulate(const Model& model, const Scenario& scenario);
 
+/// The same into `result`, reusing its storage when the sizes match: for loops of many runs
+/// (Monte Carlo), where allocating and first-touching ~300 kB per run costs as much as the
+/// integration itself (BM_OpenLoop300s_Dopri5 vs BM_OpenLoop300s_Dopri5_FreshResult).
+void Simulate(const Model& model, const Scenario& scenario, SimulationResult* result);
+
 /// The body-frame disturbance wrench at time t and attitude eta (rotates earth-frame wrenches).
 Vec6 DisturbanceBodyWrench(const Disturbance& d, double t, const Vec6& eta);
 
