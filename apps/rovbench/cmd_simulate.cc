@@ -52,7 +52,9 @@ std::vector<double> ParseList(const std::string& text, const char* flag) {
   return out;
 }
 
-VecX ToVec(const std::vector<double>& v) { return Eigen::Map<const VecX>(v.data(), static_cast<Eigen::Index>(v.size())); }
+VecX ToVec(const std::vector<double>& v) {
+  return Eigen::Map<const VecX>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
 
 int Run(const SimulateFlags& f) {
   const Vehicle vehicle = f.vehicle.empty() ? BenchmarkVehicle() : LoadVehicle(f.vehicle);
@@ -72,7 +74,8 @@ int Run(const SimulateFlags& f) {
   if (!f.initial.empty()) {
     const std::vector<double> x0 = ParseList(f.initial, "--initial");
     if (x0.size() != 12) {
-      throw InputError(fmt::format("--initial: expected 12 values x,y,z,phi,theta,psi,u,v,w,p,q,r, got {}", x0.size()));
+      throw InputError(
+          fmt::format("--initial: expected 12 values x,y,z,phi,theta,psi,u,v,w,p,q,r, got {}", x0.size()));
     }
     sc.initial_state = ToVec(x0);
   }
@@ -106,15 +109,19 @@ int Run(const SimulateFlags& f) {
   if (!f.quiet) {
     const Vec12 xf = r.states.col(r.samples() - 1);
     fmt::print("vehicle     {} ({} thrusters)\n", vehicle.name, n);
-    fmt::print("solver      {} (rtol {:g}, atol {:g}{}), {} steps, {} rhs evaluations\n", SolverName(sc.solver.kind),
-               sc.solver.rtol, sc.solver.atol,
-               sc.solver.kind == SolverKind::Rk4 ? fmt::format(", step {:g} s", sc.solver.rk4_step_s) : "", r.steps,
-               r.rhs_evaluations);
-    fmt::print("final time  {:g} s, {} samples every {:g} s\n", r.t(r.samples() - 1), r.samples(), sc.sample_time_s);
-    fmt::print("position    x {:.4f} m, y {:.4f} m, z {:.4f} m, phi {:.5f} rad, theta {:.5f} rad, psi {:.5f} rad\n",
-               xf(0), xf(1), xf(2), xf(3), xf(4), xf(5));
-    fmt::print("velocity    u {:.4f} m/s, v {:.4f} m/s, w {:.4f} m/s, p {:.5f} rad/s, q {:.5f} rad/s, r {:.5f} rad/s\n",
-               xf(6), xf(7), xf(8), xf(9), xf(10), xf(11));
+    fmt::print("solver      {} (rtol {:g}, atol {:g}{}), {} steps, {} rhs evaluations\n",
+               SolverName(sc.solver.kind), sc.solver.rtol, sc.solver.atol,
+               sc.solver.kind == SolverKind::Rk4 ? fmt::format(", step {:g} s", sc.solver.rk4_step_s) : "",
+               r.steps, r.rhs_evaluations);
+    fmt::print("final time  {:g} s, {} samples every {:g} s\n", r.t(r.samples() - 1), r.samples(),
+               sc.sample_time_s);
+    fmt::print(
+        "position    x {:.4f} m, y {:.4f} m, z {:.4f} m, phi {:.5f} rad, theta {:.5f} rad, psi {:.5f} rad\n",
+        xf(0), xf(1), xf(2), xf(3), xf(4), xf(5));
+    fmt::print(
+        "velocity    u {:.4f} m/s, v {:.4f} m/s, w {:.4f} m/s, p {:.5f} rad/s, q {:.5f} rad/s, r {:.5f} "
+        "rad/s\n",
+        xf(6), xf(7), xf(8), xf(9), xf(10), xf(11));
     fmt::print("wall time   {:.3f} ms\n", r.wall_time_s * 1e3);
     if (!f.out.empty()) fmt::print("wrote       {}\n", f.out);
     if (!f.plot.empty()) fmt::print("wrote       {}\n", f.plot);
@@ -128,8 +135,10 @@ Action AddSimulate(CLI::App& app) {
   auto f = std::make_shared<SimulateFlags>();
   auto* sim = app.add_subcommand("simulate", "Run an open-loop simulation of the nonlinear 6-DOF model");
   sim->add_option("--vehicle", f->vehicle, "Vehicle file (YAML); default: the built-in benchmark ROV");
-  sim->add_option("--scenario", f->scenario, "Scenario file (YAML): inputs, initial state, current, disturbance, solver");
-  sim->add_option("--voltages", f->voltages, "Constant thruster commands v1,...,vn [V] (overrides the scenario's inputs)");
+  sim->add_option("--scenario", f->scenario,
+                  "Scenario file (YAML): inputs, initial state, current, disturbance, solver");
+  sim->add_option("--voltages", f->voltages,
+                  "Constant thruster commands v1,...,vn [V] (overrides the scenario's inputs)");
   sim->add_option("--duration", f->duration, "Simulated time [s] (default 300)");
   sim->add_option("--sample-time", f->sample_time, "Spacing of the result rows [s] (default 0.1)");
   sim->add_option("--solver", f->solver, "dopri5 (adaptive, default) or rk4 (fixed step)")
@@ -137,7 +146,8 @@ Action AddSimulate(CLI::App& app) {
   sim->add_option("--rtol", f->rtol, "Relative tolerance of dopri5 (default 1e-3, as the book's ode45)");
   sim->add_option("--atol", f->atol, "Absolute tolerance of dopri5 (default 1e-6)");
   sim->add_option("--step", f->step, "Step of rk4 [s] (default 0.01)");
-  sim->add_option("--initial", f->initial, "Initial state x,y,z,phi,theta,psi,u,v,w,p,q,r [m, rad, m/s, rad/s]");
+  sim->add_option("--initial", f->initial,
+                  "Initial state x,y,z,phi,theta,psi,u,v,w,p,q,r [m, rad, m/s, rad/s]");
   sim->add_option("--out", f->out, "Result file: .csv (t, 12 states, commands) or .mat (t, eout, bout, u)");
   sim->add_option("--plot", f->plot, "PNG of positions and velocities (the book's Figs. 2.24-2.25)");
   sim->add_flag("--quiet", f->quiet, "Print nothing on success");

@@ -17,8 +17,11 @@ int main(int argc, char** argv) {
   const auto sim_action = rovbench::cli::AddSimulate(app);
   const auto veh_action = rovbench::cli::AddVehicle(app);
   // CLI11 would only say "a subcommand is required"; name the word it did not know.
-  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "simulate" && std::string(argv[1]) != "vehicle") {
-    fmt::print(stderr, "rovbench: error: unknown subcommand '{}' (expected simulate or vehicle; see --help)\n", argv[1]);
+  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "simulate" &&
+      std::string(argv[1]) != "vehicle") {
+    fmt::print(stderr,
+               "rovbench: error: unknown subcommand '{}' (expected simulate or vehicle; see --help)\n",
+               argv[1]);
     return 2;
   }
   try {

@@ -99,7 +99,8 @@ Disturbance ReadDisturbance(const Ctx& d) {
 }
 
 Scenario FromCtx(const Ctx& root, int n) {
-  root.OnlyKeys({"duration_s", "sample_time_s", "initial_state", "inputs", "current_ned_m_s", "disturbance", "solver"});
+  root.OnlyKeys(
+      {"duration_s", "sample_time_s", "initial_state", "inputs", "current_ned_m_s", "disturbance", "solver"});
   Scenario s;
   if (root.Has("duration_s")) s.duration_s = root.Child("duration_s").Number();
   if (root.Has("sample_time_s")) s.sample_time_s = root.Child("sample_time_s").Number();
@@ -138,7 +139,8 @@ Scenario FromCtx(const Ctx& root, int n) {
 
 Scenario ScenarioFromYaml(const std::string& text, int n, const std::string& source) {
   const Ctx root = yamlio::Parse(text, source);
-  if (!root.node.IsMap()) throw InputError(fmt::format("{}: expected a YAML map of keys at the top level", source));
+  if (!root.node.IsMap())
+    throw InputError(fmt::format("{}: expected a YAML map of keys at the top level", source));
   return FromCtx(root, n);
 }
 

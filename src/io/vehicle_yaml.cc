@@ -10,8 +10,9 @@ namespace rovbench {
 namespace {
 
 Vehicle FromCtx(const yamlio::Ctx& root) {
-  root.OnlyKeys({"name", "mass_kg", "gravity_m_s2", "weight_N", "buoyancy_N", "inertia_kg_m2", "center_of_gravity_m",
-                 "center_of_buoyancy_m", "added_mass_si", "linear_damping_si", "quadratic_damping_si", "thrusters"});
+  root.OnlyKeys({"name", "mass_kg", "gravity_m_s2", "weight_N", "buoyancy_N", "inertia_kg_m2",
+                 "center_of_gravity_m", "center_of_buoyancy_m", "added_mass_si", "linear_damping_si",
+                 "quadratic_damping_si", "thrusters"});
   Vehicle v;
   v.name = root.Child("name").String();
   v.mass_kg = root.Child("mass_kg").Number();
@@ -26,12 +27,15 @@ Vehicle FromCtx(const yamlio::Ctx& root) {
   v.quadratic_damping = root.Child("quadratic_damping_si").Mat6OrDiagonal();
 
   const yamlio::Ctx th = root.Child("thrusters");
-  th.OnlyKeys({"gain_N_per_V", "command_min_V", "command_max_V", "configuration_matrix", "four_thruster_geometry"});
+  th.OnlyKeys(
+      {"gain_N_per_V", "command_min_V", "command_max_V", "configuration_matrix", "four_thruster_geometry"});
   v.thruster_gain = th.Child("gain_N_per_V").Number();
   const bool has_matrix = th.Has("configuration_matrix");
   const bool has_geometry = th.Has("four_thruster_geometry");
   if (has_matrix == has_geometry) {
-    th.Fail("give exactly one of configuration_matrix (6 rows, one column per thruster) or four_thruster_geometry");
+    th.Fail(
+        "give exactly one of configuration_matrix (6 rows, one column per thruster) or "
+        "four_thruster_geometry");
   }
   if (has_matrix) {
     v.thruster_matrix = th.Child("configuration_matrix").Matrix(6, -1);
@@ -67,7 +71,8 @@ Vehicle FromCtx(const yamlio::Ctx& root) {
 
 Vehicle VehicleFromYaml(const std::string& text, const std::string& source) {
   const yamlio::Ctx root = yamlio::Parse(text, source);
-  if (!root.node.IsMap()) throw InputError(fmt::format("{}: expected a YAML map of keys at the top level", source));
+  if (!root.node.IsMap())
+    throw InputError(fmt::format("{}: expected a YAML map of keys at the top level", source));
   return FromCtx(root);
 }
 
@@ -78,7 +83,8 @@ std::string VehicleToYaml(const Vehicle& v) {
   using yamlio::Num;
   using yamlio::Seq;
   std::string s;
-  s += "# rovbench vehicle file (docs/file-formats.md). SI units; body axes x forward, y starboard, z down.\n";
+  s +=
+      "# rovbench vehicle file (docs/file-formats.md). SI units; body axes x forward, y starboard, z down.\n";
   YAML::Emitter name;  // quotes and escapes the name as YAML needs
   name << YAML::DoubleQuoted << v.name;
   s += fmt::format("name: {}\n", name.c_str());

@@ -1,12 +1,12 @@
 #include "yaml_util.h"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
-#include <fmt/format.h>
 
 #include "rovbench/model/errors.h"
 
@@ -121,7 +121,8 @@ Ctx Parse(const std::string& text, const std::string& source) {
     YAML::Node root = YAML::Load(text);
     return Ctx{source, "", root};
   } catch (const YAML::Exception& e) {
-    throw InputError(fmt::format("{}:{}:{}: YAML syntax error: {}", source, e.mark.line + 1, e.mark.column + 1, e.msg));
+    throw InputError(
+        fmt::format("{}:{}:{}: YAML syntax error: {}", source, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
 }
 
@@ -131,27 +132,29 @@ Ctx ParseFile(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   Ctx c = Parse(ss.str(), path);
-  if (!c.node.IsMap()) throw InputError(fmt::format("{}: expected a YAML map of keys at the top level", path));
+  if (!c.node.IsMap())
+    throw InputError(fmt::format("{}: expected a YAML map of keys at the top level", path));
   return c;
 }
 
 std::string Num(double x) { return fmt::format("{}", x); }
 
+// fmt rather than std::string operator+: GCC 12 warns falsely (-Wrestrict) on short literals + string.
 std::string Seq(const VecX& v) {
   std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num(v(i));
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += fmt::format("{}{}", i ? ", " : "", Num(v(i)));
   return s + "]";
 }
 
 std::string RowsText(const MatX& m, const std::string& indent) {
   std::string s;
-  for (Eigen::Index i = 0; i < m.rows(); ++i) s += "\n" + indent + "- " + Seq(m.row(i).transpose());
+  for (Eigen::Index i = 0; i < m.rows(); ++i) s += fmt::format("\n{}- {}", indent, Seq(m.row(i).transpose()));
   return s;
 }
 
 std::string Mat6Text(const Mat6& m, const std::string& indent) {
   const Mat6 off = m - Mat6(m.diagonal().asDiagonal());
-  if (off.isZero(0.0)) return " " + Seq(m.diagonal());
+  if (off.isZero(0.0)) return fmt::format(" {}", Seq(m.diagonal()));
   return RowsText(m, indent);
 }
 

@@ -2,10 +2,10 @@
 // Private to src/io.
 #pragma once
 
+#include <yaml-cpp/yaml.h>
 #include <initializer_list>
 #include <string>
 #include <vector>
-#include <yaml-cpp/yaml.h>
 
 #include "rovbench/model/types.h"
 
@@ -17,9 +17,9 @@ struct Ctx {
   std::string key;     ///< dotted key path, e.g. "thrusters.command_min_V"
   YAML::Node node;
 
-  Ctx Child(const std::string& k) const;   ///< required child of a map (error if missing)
+  Ctx Child(const std::string& k) const;  ///< required child of a map (error if missing)
   bool Has(const std::string& k) const;
-  Ctx Item(std::size_t i) const;           ///< element of a sequence
+  Ctx Item(std::size_t i) const;  ///< element of a sequence
   [[noreturn]] void Fail(const std::string& why) const;
 
   void RequireMap() const;
@@ -29,9 +29,9 @@ struct Ctx {
 
   double Number() const;  ///< a finite scalar number
   std::string String() const;
-  std::vector<double> Numbers() const;          ///< a flat sequence of numbers
-  VecX Vector(int expected_size = -1) const;    ///< a flat sequence, optionally of a fixed size
-  MatX Matrix(int rows, int cols) const;        ///< a sequence of rows; -1 leaves a size free
+  std::vector<double> Numbers() const;        ///< a flat sequence of numbers
+  VecX Vector(int expected_size = -1) const;  ///< a flat sequence, optionally of a fixed size
+  MatX Matrix(int rows, int cols) const;      ///< a sequence of rows; -1 leaves a size free
   /// A 6x6 matrix given either as 6 numbers (the diagonal) or as 6 rows of 6.
   Mat6 Mat6OrDiagonal() const;
 };

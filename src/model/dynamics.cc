@@ -1,8 +1,8 @@
 #include "rovbench/model/dynamics.h"
 
-#include <cmath>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <cmath>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "rovbench/model/errors.h"
@@ -162,48 +162,64 @@ template <typename S>
 Vec6T<S> ModelDamping(const Model& m, const Vec6T<S>& nu) {
   if (!m.diagonal_damping) return DampingForce<S>(m.vehicle, nu);
   Vec6T<S> f;
-  for (int i = 0; i < 6; ++i) f(i) = (m.linear_damping_diag(i) + m.quadratic_damping_diag(i) * abs(nu(i))) * nu(i);
+  for (int i = 0; i < 6; ++i)
+    f(i) = (m.linear_damping_diag(i) + m.quadratic_damping_diag(i) * abs(nu(i))) * nu(i);
   return f;
 }
 }  // namespace
+
+namespace {
+// f of M nu_dot = f, from precomputed trigonometry and rotation (shared by StateDerivative).
+template <typename S>
+Vec6T<S> ForcesFromTrig(const Model& model, const Vec6T<S>& nu, const Vec6T<S>& tau, const Vec3& current_ned,
+                        const EulerTrig<S>& trig, const Mat3T<S>& R) {
+  Vec6T<S> forces = tau - RestoringFromTrig<S>(model.vehicle, trig);
+  if (current_ned.isZero()) {
+    // C(nu) is linear in the inertia matrix, so C_RB(nu) nu + C_A(nu) nu = C_M(nu) nu: one
+    // product with M instead of two.
+    forces -= CoriolisForce<S>(model.M, nu) + ModelDamping<S>(model, nu);
+    return forces;
+  }
+  // nu_c = [R^T v_c; 0]; for an irrotational current fixed in NED, d/dt(R^T v_c) = -w x (R^T v_c),
+  // so M_A nu_r_dot = M_A nu_dot - M_A nu_c_dot moves M_A nu_c_dot to the force side.
+  const Vec3T<S> w = nu.template tail<3>();
+  const Vec3T<S> vc_body = R.transpose() * current_ned.cast<S>();
+  Vec6T<S> nu_r = nu;
+  nu_r.template head<3>() -= vc_body;
+  Vec6T<S> nuc_dot = Vec6T<S>::Zero();
+  nuc_dot.template head<3>() = -w.cross(vc_body);
+  forces -=
+      CoriolisForce<S>(model.M_rb, nu) + CoriolisForce<S>(model.M_a, nu_r) + ModelDamping<S>(model, nu_r);
+  forces += model.M_a.cast<S>() * nuc_dot;
+  return forces;
+}
+}  // namespace
+
+template <typename S>
+Vec6T<S> GeneralizedForces(const Model& model, const Vec12T<S>& x, const Vec6T<S>& tau,
+                           const Vec3& current_ned) {
+  const EulerTrig<S> trig(Vec3T<S>(x.template segment<3>(3)));
+  return ForcesFromTrig<S>(model, Vec6T<S>(x.template tail<6>()), tau, current_ned, trig,
+                           RotationFromTrig<S>(trig));
+}
 
 template <typename S>
 Vec12T<S> StateDerivative(const Model& model, const Vec12T<S>& x, const Vec6T<S>& tau,
                           const Vec3& current_ned) {
   const Vec6T<S> nu = x.template tail<6>();
-  const Vec3T<S> v1 = nu.template head<3>();
-  const Vec3T<S> w = nu.template tail<3>();
   const EulerTrig<S> trig(Vec3T<S>(x.template segment<3>(3)));
   const Mat3T<S> R = RotationFromTrig<S>(trig);
-  const Vehicle& veh = model.vehicle;
-
-  Vec6T<S> forces = tau - RestoringFromTrig<S>(veh, trig);
-  if (current_ned.isZero()) {
-    // C(nu) is linear in the inertia matrix, so C_RB(nu) nu + C_A(nu) nu = C_M(nu) nu: one
-    // product with M instead of two.
-    forces -= CoriolisForce<S>(model.M, nu) + ModelDamping<S>(model, nu);
-  } else {
-    // nu_c = [R^T v_c; 0]; for an irrotational current fixed in NED, d/dt(R^T v_c) = -w x (R^T v_c),
-    // so M_A nu_r_dot = M_A nu_dot - M_A nu_c_dot moves M_A nu_c_dot to the force side.
-    const Vec3T<S> vc_body = R.transpose() * current_ned.cast<S>();
-    Vec6T<S> nu_r = nu;
-    nu_r.template head<3>() -= vc_body;
-    Vec6T<S> nuc_dot = Vec6T<S>::Zero();
-    nuc_dot.template head<3>() = -w.cross(vc_body);
-    forces -= CoriolisForce<S>(model.M_rb, nu) + CoriolisForce<S>(model.M_a, nu_r) + ModelDamping<S>(model, nu_r);
-    forces += model.M_a.cast<S>() * nuc_dot;
-  }
-
   Vec12T<S> xdot;
-  xdot.template head<3>() = R * v1;
-  xdot.template segment<3>(3) = EulerRateFromTrig<S>(trig) * w;
-  xdot.template tail<6>() = model.M_inv.cast<S>() * forces;
+  xdot.template head<3>() = R * nu.template head<3>();
+  xdot.template segment<3>(3) = EulerRateFromTrig<S>(trig) * nu.template tail<3>();
+  xdot.template tail<6>() = model.M_inv.cast<S>() * ForcesFromTrig<S>(model, nu, tau, current_ned, trig, R);
   return xdot;
 }
 
 Vec6 ThrusterWrench(const Model& model, const VecX& command_V, VecX* saturated) {
   const Vehicle& v = model.vehicle;
-  if (saturated == nullptr) return model.thrust_map * command_V.cwiseMax(v.command_min_V).cwiseMin(v.command_max_V);
+  if (saturated == nullptr)
+    return model.thrust_map * command_V.cwiseMax(v.command_min_V).cwiseMin(v.command_max_V);
   *saturated = command_V.cwiseMax(v.command_min_V).cwiseMin(v.command_max_V);  // no allocation once sized
   return model.thrust_map * *saturated;
 }
@@ -217,18 +233,18 @@ double RestoringPotential(const Vehicle& v, const Vec6& eta) {
   return (v.buoyancy_N - v.weight_N) * eta(2) + v.buoyancy_N * zb - v.weight_N * zg;
 }
 
-#define ROVBENCH_INSTANTIATE(S)                                                              \
-  template Mat3T<S> Skew<S>(const Vec3T<S>&);                                                \
-  template Mat6T<S> CoriolisMatrix<S>(const Mat6&, const Vec6T<S>&);                         \
-  template Vec6T<S> CoriolisForce<S>(const Mat6&, const Vec6T<S>&);                          \
-  template Mat6T<S> DampingMatrix<S>(const Vehicle&, const Vec6T<S>&);                       \
-  template Vec6T<S> DampingForce<S>(const Vehicle&, const Vec6T<S>&);                        \
-  template Vec6T<S> Restoring<S>(const Vehicle&, const Vec6T<S>&);                           \
-  template Mat3T<S> RotationBodyToNed<S>(const Vec3T<S>&);                                   \
-  template Mat3T<S> EulerRateTransform<S>(const Vec3T<S>&);                                  \
-  template Mat6T<S> KinematicsMatrix<S>(const Vec6T<S>&);                                    \
-  template Vec12T<S> StateDerivative<S>(const Model&, const Vec12T<S>&, const Vec6T<S>&,     \
-                                        const Vec3&);
+#define ROVBENCH_INSTANTIATE(S)                                                                        \
+  template Mat3T<S> Skew<S>(const Vec3T<S>&);                                                          \
+  template Mat6T<S> CoriolisMatrix<S>(const Mat6&, const Vec6T<S>&);                                   \
+  template Vec6T<S> CoriolisForce<S>(const Mat6&, const Vec6T<S>&);                                    \
+  template Mat6T<S> DampingMatrix<S>(const Vehicle&, const Vec6T<S>&);                                 \
+  template Vec6T<S> DampingForce<S>(const Vehicle&, const Vec6T<S>&);                                  \
+  template Vec6T<S> Restoring<S>(const Vehicle&, const Vec6T<S>&);                                     \
+  template Mat3T<S> RotationBodyToNed<S>(const Vec3T<S>&);                                             \
+  template Mat3T<S> EulerRateTransform<S>(const Vec3T<S>&);                                            \
+  template Mat6T<S> KinematicsMatrix<S>(const Vec6T<S>&);                                              \
+  template Vec12T<S> StateDerivative<S>(const Model&, const Vec12T<S>&, const Vec6T<S>&, const Vec3&); \
+  template Vec6T<S> GeneralizedForces<S>(const Model&, const Vec12T<S>&, const Vec6T<S>&, const Vec3&);
 
 ROVBENCH_INSTANTIATE(double)
 using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;

@@ -1,17 +1,11 @@
 #include "rovbench/model/reduced_models.h"
 
-#include <Eigen/LU>
 #include <fmt/format.h>
+#include <Eigen/LU>
 
 #include "rovbench/model/errors.h"
 
 namespace rovbench {
-
-Vec6 GeneralizedForces(const Model& model, const Vec12& x, const Vec6& tau, const Vec3& current_ned) {
-  // M nu_dot = f: recover f from the full right-hand side so that the force terms exist once.
-  const Vec12 xdot = StateDerivative<double>(model, x, tau, current_ned);
-  return model.M * xdot.tail<6>();
-}
 
 ReducedModel MakeReducedModel(const Model& full, Plane plane) {
   ReducedModel rm;
@@ -76,7 +70,7 @@ VecX ReducedDerivative(const ReducedModel& rm, const VecX& xr, const VecX& tau_r
   const Vec12 x = EmbedState(rm, xr);
   Vec6 tau = Vec6::Zero();
   for (int a = 0; a < k; ++a) tau(rm.dofs[a]) = tau_r(a);
-  const Vec6 f = GeneralizedForces(*rm.full, x, tau, Vec3::Zero());
+  const Vec6 f = GeneralizedForces<double>(*rm.full, x, tau, Vec3::Zero());
   const Vec6 eta_dot = KinematicsMatrix<double>(Vec6(x.head<6>())) * x.tail<6>();
   VecX fr(k), xdot(2 * k);
   for (int a = 0; a < k; ++a) {

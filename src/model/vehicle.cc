@@ -1,10 +1,10 @@
 #include "rovbench/model/vehicle.h"
 
-#include <cmath>
-#include <numbers>
+#include <fmt/format.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <fmt/format.h>
+#include <cmath>
+#include <numbers>
 
 #include "rovbench/model/dynamics.h"
 #include "rovbench/model/errors.h"
@@ -14,11 +14,11 @@ namespace rovbench {
 Mat6X FourThrusterConfiguration(const FourThrusterGeometry& g) {
   const double sb = std::sin(g.beta_rad), cb = std::cos(g.beta_rad);
   Mat6X t(6, 4);
-  t << 1, 1, 0, 0,                                                   //
-      0, 0, sb, -sb,                                                 //
-      0, 0, cb, cb,                                                  //
-      0, 0, g.delta_m, -g.delta_m,                                   //
-      -g.epsilon_m, -g.epsilon_m, g.alpha_m * cb, -g.alpha_m * cb,   //
+  t << 1, 1, 0, 0,                                                  //
+      0, 0, sb, -sb,                                                //
+      0, 0, cb, cb,                                                 //
+      0, 0, g.delta_m, -g.delta_m,                                  //
+      -g.epsilon_m, -g.epsilon_m, g.alpha_m * cb, -g.alpha_m * cb,  //
       g.gamma_m, -g.gamma_m, g.alpha_m * sb, -g.alpha_m * sb;
   return t;
 }
@@ -29,11 +29,11 @@ Mat6X BenchmarkThrusterConfiguration() {
   const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
   Mat6X t(6, 6);
   // Eq. 3.8 as the book prints it (rows 5-6 use beta for T5, T6 too; alpha = beta here).
-  t << 0, 0, 0, 0, ca, ca,                                                    //
-      -cb, cb, 0, 0, sa, -sa,                                                 //
-      cb, cb, 1, 1, 0, 0,                                                     //
-      0.155 * cb, -0.155 * cb, -0.275, 0.275, 0, 0,                           //
-      0.3945 * cb, 0.3945 * cb, -0.0355, -0.0355, 0.4305 * cb, 0.4305 * cb,   //
+  t << 0, 0, 0, 0, ca, ca,                                                   //
+      -cb, cb, 0, 0, sa, -sa,                                                //
+      cb, cb, 1, 1, 0, 0,                                                    //
+      0.155 * cb, -0.155 * cb, -0.275, 0.275, 0, 0,                          //
+      0.3945 * cb, 0.3945 * cb, -0.0355, -0.0355, 0.4305 * cb, 0.4305 * cb,  //
       -0.3945 * sb, 0.3945 * sb, 0, 0, -0.6605 * sb, 0.6605 * sb;
   return t;
 }
@@ -75,8 +75,7 @@ namespace {
 }
 
 template <typename Derived>
-void RequireFinite(const Eigen::MatrixBase<Derived>& m, const std::string& source,
-                   const std::string& key) {
+void RequireFinite(const Eigen::MatrixBase<Derived>& m, const std::string& source, const std::string& key) {
   if (!m.allFinite()) Fail(source, key, "contains a non-finite number");
 }
 
@@ -91,7 +90,8 @@ void RequireSymmetric(const Eigen::MatrixXd& m, const std::string& source, const
 
 void ValidateVehicle(const Vehicle& v, const std::string& source) {
   auto finite_pos = [&](double x, const char* key) {
-    if (!std::isfinite(x) || x <= 0.0) Fail(source, key, fmt::format("must be a positive finite number, got {}", x));
+    if (!std::isfinite(x) || x <= 0.0)
+      Fail(source, key, fmt::format("must be a positive finite number, got {}", x));
   };
   finite_pos(v.mass_kg, "mass_kg");
   finite_pos(v.gravity_m_s2, "gravity_m_s2");
@@ -131,17 +131,20 @@ void ValidateVehicle(const Vehicle& v, const std::string& source) {
   }
   RequireFinite(v.thruster_matrix, source, "thrusters.configuration_matrix");
   if (v.command_min_V.size() != n) {
-    Fail(source, "thrusters.command_min_V", fmt::format("needs {} entries (one per thruster), got {}", n, v.command_min_V.size()));
+    Fail(source, "thrusters.command_min_V",
+         fmt::format("needs {} entries (one per thruster), got {}", n, v.command_min_V.size()));
   }
   if (v.command_max_V.size() != n) {
-    Fail(source, "thrusters.command_max_V", fmt::format("needs {} entries (one per thruster), got {}", n, v.command_max_V.size()));
+    Fail(source, "thrusters.command_max_V",
+         fmt::format("needs {} entries (one per thruster), got {}", n, v.command_max_V.size()));
   }
   RequireFinite(v.command_min_V, source, "thrusters.command_min_V");
   RequireFinite(v.command_max_V, source, "thrusters.command_max_V");
   for (int i = 0; i < n; ++i) {
     if (v.command_min_V(i) > v.command_max_V(i)) {
       Fail(source, "thrusters.command_min_V",
-           fmt::format("thruster {}: lower limit {} exceeds upper limit {}", i + 1, v.command_min_V(i), v.command_max_V(i)));
+           fmt::format("thruster {}: lower limit {} exceeds upper limit {}", i + 1, v.command_min_V(i),
+                       v.command_max_V(i)));
     }
   }
 }

@@ -1,8 +1,8 @@
 #include "rovbench/sim/scenario.h"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 #include "rovbench/model/errors.h"
 
@@ -30,10 +30,11 @@ void Interpolate(const std::vector<double>& times, const std::vector<V>& values,
 
 void RequireIncreasing(const std::vector<double>& t, const std::string& source, const char* key) {
   for (std::size_t i = 0; i < t.size(); ++i) {
-    if (!std::isfinite(t[i])) throw InputError(fmt::format("{}: {}: row {}: time is not finite", source, key, i + 1));
+    if (!std::isfinite(t[i]))
+      throw InputError(fmt::format("{}: {}: row {}: time is not finite", source, key, i + 1));
     if (i > 0 && !(t[i] > t[i - 1])) {
-      throw InputError(fmt::format("{}: {}: row {}: times must be strictly increasing ({} after {})", source, key,
-                                   i + 1, t[i], t[i - 1]));
+      throw InputError(fmt::format("{}: {}: row {}: times must be strictly increasing ({} after {})", source,
+                                   key, i + 1, t[i], t[i - 1]));
     }
   }
 }
@@ -99,10 +100,12 @@ void ValidateScenario(const Scenario& s, int n, const std::string& source) {
   positive(s.solver.rtol, "solver.rtol");
   positive(s.solver.atol, "solver.atol");
   positive(s.solver.rk4_step_s, "solver.step_s");
-  if (!s.initial_state.allFinite()) throw InputError(fmt::format("{}: initial_state: contains a non-finite number", source));
+  if (!s.initial_state.allFinite())
+    throw InputError(fmt::format("{}: initial_state: contains a non-finite number", source));
   if (std::abs(std::cos(s.initial_state(4))) < std::sin(0.01)) {
-    throw InputError(fmt::format("{}: initial_state: theta = {} rad is at the Euler-angle singularity (+-90 deg)",
-                                 source, s.initial_state(4)));
+    throw InputError(
+        fmt::format("{}: initial_state: theta = {} rad is at the Euler-angle singularity (+-90 deg)", source,
+                    s.initial_state(4)));
   }
   if (s.inputs.times_s.empty() || s.inputs.times_s.size() != s.inputs.commands_V.size()) {
     throw InputError(fmt::format("{}: inputs: needs at least one row of thruster commands", source));
@@ -111,17 +114,18 @@ void ValidateScenario(const Scenario& s, int n, const std::string& source) {
   for (std::size_t i = 0; i < s.inputs.commands_V.size(); ++i) {
     const VecX& c = s.inputs.commands_V[i];
     if (c.size() != n) {
-      throw InputError(fmt::format("{}: inputs: row {}: {} thruster commands given, the vehicle has {}", source,
-                                   i + 1, c.size(), n));
+      throw InputError(fmt::format("{}: inputs: row {}: {} thruster commands given, the vehicle has {}",
+                                   source, i + 1, c.size(), n));
     }
-    if (!c.allFinite()) throw InputError(fmt::format("{}: inputs: row {}: non-finite thruster command", source, i + 1));
+    if (!c.allFinite())
+      throw InputError(fmt::format("{}: inputs: row {}: non-finite thruster command", source, i + 1));
   }
   if (!s.environment.current_ned_m_s.allFinite()) {
     throw InputError(fmt::format("{}: current_ned_m_s: contains a non-finite number", source));
   }
   const Disturbance& d = s.environment.disturbance;
-  if (!(d.constant.allFinite() && d.offset.allFinite() && d.amplitude.allFinite() && d.frequency_rad_s.allFinite() &&
-        d.phase_rad.allFinite())) {
+  if (!(d.constant.allFinite() && d.offset.allFinite() && d.amplitude.allFinite() &&
+        d.frequency_rad_s.allFinite() && d.phase_rad.allFinite())) {
     throw InputError(fmt::format("{}: disturbance: contains a non-finite number", source));
   }
   if (d.kind == Disturbance::Kind::Table) {

@@ -1,12 +1,12 @@
 #include "rovbench/sim/simulator.h"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <array>
+#include <boost/numeric/odeint.hpp>
 #include <chrono>
 #include <cmath>
 #include <functional>
-#include <boost/numeric/odeint.hpp>
-#include <fmt/format.h>
 
 #include "rovbench/model/errors.h"
 
@@ -42,7 +42,8 @@ struct Segment {
 // The right-hand side seen by odeint: the model plus the inputs of the current segment.
 class Rhs {
  public:
-  Rhs(const Model& model, const Scenario& sc) : model_(model), sc_(sc), cmd_(model.vehicle.thruster_count()) {}
+  Rhs(const Model& model, const Scenario& sc)
+      : model_(model), sc_(sc), cmd_(model.vehicle.thruster_count()) {}
 
   void SetSegment(const Segment& s) { seg_ = s; }
 
@@ -52,17 +53,19 @@ class Rhs {
     // |theta| < pi/2 - 0.01 settles the common case with one compare; only outside it is the
     // cosine needed (theta may have wrapped past +-pi).
     if (std::abs(x(4)) >= kThetaSafe && std::abs(std::cos(x(4))) < model_.euler_margin_cos) {
-      throw RunError(fmt::format(
-          "Euler kinematics singular at t = {:.6g} s: theta = {:.6g} rad ({:.4g} deg) is within 0.01 rad of +-90 deg",
-          t, x(4), x(4) * 180.0 / 3.14159265358979323846));
+      throw RunError(
+          fmt::format("Euler kinematics singular at t = {:.6g} s: theta = {:.6g} rad ({:.4g} deg) is within "
+                      "0.01 rad of +-90 deg",
+                      t, x(4), x(4) * 180.0 / 3.14159265358979323846));
     }
     Vec6 tau;
     if (seg_.constant_wrench) {
       tau = seg_.tau;
     } else {
       sc_.inputs.AtInSegment(t, seg_.start, seg_.end, &cmd_);
-      tau = ThrusterWrench(model_, cmd_, &sat_) +
-            DisturbanceBodyWrench(sc_.environment.disturbance, std::clamp(t, seg_.start, seg_.end), x.head<6>());
+      tau = ThrusterWrench(model_, cmd_, &sat_) + DisturbanceBodyWrench(sc_.environment.disturbance,
+                                                                        std::clamp(t, seg_.start, seg_.end),
+                                                                        x.head<6>());
     }
     Eigen::Map<Vec12>(dxs.data()) = StateDerivative<double>(model_, x, tau, sc_.environment.current_ned_m_s);
   }
@@ -102,8 +105,8 @@ std::vector<Segment> Segments(const Model& model, const Scenario& sc) {
 
   const bool dist_fixed = d.kind == Disturbance::Kind::None ||
                           (d.kind == Disturbance::Kind::Constant && d.frame == Disturbance::Frame::Body);
-  const bool input_fixed = sc.inputs.interpolation == InputSchedule::Interpolation::Previous ||
-                           sc.inputs.times_s.size() == 1;
+  const bool input_fixed =
+      sc.inputs.interpolation == InputSchedule::Interpolation::Previous || sc.inputs.times_s.size() == 1;
   std::vector<Segment> segs;
   for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
     Segment s;
@@ -130,7 +133,11 @@ void CheckFinite(const State& x, double t) {
 class Recorder {
  public:
   Recorder(const Model& model, const Scenario& sc, SimulationResult* r, const std::vector<double>& times)
-      : model_(model), sc_(sc), r_(r), cmd_(model.vehicle.thruster_count()), sat_(model.vehicle.thruster_count()) {
+      : model_(model),
+        sc_(sc),
+        r_(r),
+        cmd_(model.vehicle.thruster_count()),
+        sat_(model.vehicle.thruster_count()) {
     const auto n = static_cast<Eigen::Index>(times.size());
     r_->t = Eigen::Map<const VecX>(times.data(), n);  // resize() below keeps storage of the same size
     r_->states.resize(12, n);
@@ -174,7 +181,8 @@ void Simulate(const Model& model, const Scenario& sc, SimulationResult* out) {
   const double eps = 1e-12 * std::max(1.0, sc.duration_s);
 
   if (sc.solver.kind == SolverKind::Dopri5) {
-    auto stepper = odeint::make_dense_output(sc.solver.atol, sc.solver.rtol, odeint::runge_kutta_dopri5<State>());
+    auto stepper =
+        odeint::make_dense_output(sc.solver.atol, sc.solver.rtol, odeint::runge_kutta_dopri5<State>());
     double dt = std::min(0.01, sc.sample_time_s);
     for (const Segment& seg : segs) {
       rhs.SetSegment(seg);

@@ -24,7 +24,7 @@ constexpr double kFourDecimals = 0.5e-4 + 1e-12;
 TEST(BookLinear, AMatchesEq42ToFourDecimals) {
   const StateSpace ss = BookVelocityModel(Bench(), 0.001, 0.05);
   Mat6 book;
-  book << -0.0338, 0, 0, 0, -0.1054, 0,  //
+  book << -0.0338, 0, 0, 0, -0.1054, 0,   //
       0, -0.0256, 0, 0.0783, 0, -0.0007,  //
       0, 0, -0.0282, 0, 0.0005, 0,        //
       0, -1.8933, 0, 0, 0, 0,             //
@@ -35,11 +35,11 @@ TEST(BookLinear, AMatchesEq42ToFourDecimals) {
 
 TEST(BookLinear, BMatchesEq42ToFourDecimalsExceptTheBooksRoundingOfRow4) {
   const StateSpace ss = BookVelocityModel(Bench(), 0.001, 0.05);
-  Mat6 book;  // Eq. 4.2 as printed
-  book << 0, 0, 0, 0, 0.0074, 0.0074,                 //
-      -0.0055, 0.0055, 0, 0, 0.0055, -0.0055,          //
-      0.0035, 0.0035, 0.0050, 0.0050, 0, 0,            //
-      0.0207, -0.0207, -0.0518, 0.0518, 0, 0,          //
+  Mat6 book;                                             // Eq. 4.2 as printed
+  book << 0, 0, 0, 0, 0.0074, 0.0074,                    //
+      -0.0055, 0.0055, 0, 0, 0.0055, -0.0055,            //
+      0.0035, 0.0035, 0.0050, 0.0050, 0, 0,              //
+      0.0207, -0.0207, -0.0518, 0.0518, 0, 0,            //
       0.0164, 0.0163, -0.0021, -0.0021, 0.0179, 0.0178,  //
       -0.0399, 0.0399, 0, 0, -0.0668, 0.0668;
   // B(4,1) = 0.155 cos(45 deg) / (I_x + 2.802) = 0.02063: the book's 0.0207 is off by one unit.
@@ -53,7 +53,8 @@ TEST(BookLinear, EigenvaluesMatchSect41) {
   const StateSpace ss = BookVelocityModel(Bench(), 0.001, 0.05);
   Eigen::EigenSolver<MatX> es(ss.A);
   std::vector<std::complex<double>> ev(es.eigenvalues().data(), es.eigenvalues().data() + 6);
-  std::sort(ev.begin(), ev.end(), [](auto a, auto b) { return a.imag() != b.imag() ? a.imag() < b.imag() : a.real() < b.real(); });
+  std::sort(ev.begin(), ev.end(),
+            [](auto a, auto b) { return a.imag() != b.imag() ? a.imag() < b.imag() : a.real() < b.real(); });
   // MODEL_NOTES.md: -0.0169 +- 0.2486i, -0.0128 +- 0.3848i, -0.0282, 0 (4 decimals).
   const std::vector<std::complex<double>> want = {{-0.0128, -0.3848}, {-0.0169, -0.2486}, {-0.0282, 0.0},
                                                   {0.0, 0.0},         {-0.0169, 0.2486},  {-0.0128, 0.3848}};

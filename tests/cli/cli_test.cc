@@ -47,13 +47,15 @@ class Cli : public ::testing::Test {
     std::ofstream(Path(name)) << text;
     return Path(name);
   }
-  int FileCount() const { return static_cast<int>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator())); }
+  int FileCount() const {
+    return static_cast<int>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
+  }
   fs::path dir_;
 };
 
 TEST_F(Cli, SimulateWritesCsvMatAndPlot) {
-  const CmdResult r = Rovbench("simulate --voltages 0,0,2,2,0,0 --duration 300 --out " + Path("heave.csv") + " --plot " +
-                         Path("heave.png"));
+  const CmdResult r = Rovbench("simulate --voltages 0,0,2,2,0,0 --duration 300 --out " + Path("heave.csv") +
+                               " --plot " + Path("heave.png"));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("w 0.1109 m/s"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("wall time"), std::string::npos);
@@ -66,15 +68,17 @@ TEST_F(Cli, SimulateWritesCsvMatAndPlot) {
   std::getline(csv, header);
   EXPECT_EQ(header, "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,u1,u2,u3,u4,u5,u6");
   EXPECT_GT(fs::file_size(Path("heave.png")), 10000u);
-  const CmdResult m = Rovbench("simulate --voltages 0,0,2,2,0,0 --duration 10 --solver rk4 --step 0.01 --quiet --out " +
-                         Path("heave.mat"));
+  const CmdResult m =
+      Rovbench("simulate --voltages 0,0,2,2,0,0 --duration 10 --solver rk4 --step 0.01 --quiet --out " +
+               Path("heave.mat"));
   ASSERT_EQ(m.status, 0) << m.output;
   EXPECT_TRUE(m.output.empty()) << m.output;
   EXPECT_GT(fs::file_size(Path("heave.mat")), 1000u);
 }
 
 TEST_F(Cli, ScenarioFileAndFlagsOverrideIt) {
-  const std::string sc = Write("s.yaml", "duration_s: 5\nsample_time_s: 0.5\ninputs: {constant_V: [5, 5, 0, 0, 0, 0]}\n");
+  const std::string sc =
+      Write("s.yaml", "duration_s: 5\nsample_time_s: 0.5\ninputs: {constant_V: [5, 5, 0, 0, 0, 0]}\n");
   const CmdResult r = Rovbench("simulate --scenario " + sc + " --duration 2 --out " + Path("o.csv"));
   ASSERT_EQ(r.status, 0) << r.output;
   const SimulationResult res = ReadResultCsv(Path("o.csv"));
@@ -88,7 +92,7 @@ TEST_F(Cli, VehicleShowLoadsBackAndMatchesTheShippedFile) {
   const Vehicle v = VehicleFromYaml(builtin.output, "show");
   EXPECT_TRUE(test::Near(v.thruster_matrix, BenchmarkVehicle().thruster_matrix, 0.0));
   const CmdResult shipped = Rovbench("vehicle show --vehicle " + std::string(ROVBENCH_SOURCE_DIR) +
-                               "/vehicles/chin2020_benchmark.yaml");
+                                     "/vehicles/chin2020_benchmark.yaml");
   ASSERT_EQ(shipped.status, 0) << shipped.output;
   EXPECT_EQ(shipped.output, builtin.output);
 }
@@ -137,8 +141,9 @@ TEST_F(Cli, RunFailureExitsWithStatus1AndLeavesNoOutput) {
   std::string text = Rovbench("vehicle show").output;
   text.replace(text.find("gain_N_per_V: 1"), 15, "gain_N_per_V: 1e306");
   const std::string veh = Write("wild.yaml", text);
-  const CmdResult r = Rovbench("simulate --vehicle " + veh + " --voltages 100,100,100,100,100,100 --duration 5 --out " +
-                         Path("o.csv") + " --plot " + Path("o.png"));
+  const CmdResult r =
+      Rovbench("simulate --vehicle " + veh + " --voltages 100,100,100,100,100,100 --duration 5 --out " +
+               Path("o.csv") + " --plot " + Path("o.png"));
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("non-finite"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("t = "), std::string::npos) << r.output;

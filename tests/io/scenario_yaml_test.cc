@@ -71,7 +71,8 @@ TEST(ScenarioYaml, BadInputNamesFileLineAndKey) {
               {"s.yaml:4", "strictly increasing"});
   ExpectError("inputs: {constant_V: [1, 1, 1, 1, 1, 1], table: [[0, 1, 1, 1, 1, 1, 1]]}\n", {"exactly one"});
   ExpectError("solver: {method: euler}\n", {"solver.method", "dopri5, rk4"});
-  ExpectError("initial_state: [0, 0, 0, 0, 1.5707963, 0, 0, 0, 0, 0, 0, 0]\n", {"initial_state", "singularity"});
+  ExpectError("initial_state: [0, 0, 0, 0, 1.5707963, 0, 0, 0, 0, 0, 0, 0]\n",
+              {"initial_state", "singularity"});
   ExpectError("disturbance: {frame: moon, constant: [0, 0, 0, 0, 0, 0]}\n", {"disturbance.frame"});
   ExpectError("current_ned_m_s: [1, 2]\n", {"current_ned_m_s", "expected 3"});
   ExpectError("duration_s: [1\n", {"s.yaml:", "YAML syntax error"});

@@ -50,9 +50,12 @@ TEST(VehicleYaml, FourThrusterGeometryBuildsEq136) {
   std::string text = VehicleToYaml(BenchmarkVehicle());
   const auto pos = text.find("  configuration_matrix:");
   text = text.substr(0, pos) +
-         "  four_thruster_geometry: {alpha_m: 0.3, beta_rad: 0.5, gamma_m: 0.2, delta_m: 0.1, epsilon_m: 0.05}\n";
-  text = std::regex_replace(text, std::regex(R"(command_min_V: \[[^\]]*\])"), "command_min_V: [-50, -50, -50, -50]");
-  text = std::regex_replace(text, std::regex(R"(command_max_V: \[[^\]]*\])"), "command_max_V: [50, 50, 50, 50]");
+         "  four_thruster_geometry: {alpha_m: 0.3, beta_rad: 0.5, gamma_m: 0.2, delta_m: 0.1, epsilon_m: "
+         "0.05}\n";
+  text = std::regex_replace(text, std::regex(R"(command_min_V: \[[^\]]*\])"),
+                            "command_min_V: [-50, -50, -50, -50]");
+  text =
+      std::regex_replace(text, std::regex(R"(command_max_V: \[[^\]]*\])"), "command_max_V: [50, 50, 50, 50]");
   const Vehicle v = VehicleFromYaml(text);
   EXPECT_TRUE(test::Near(v.thruster_matrix, FourThrusterConfiguration({0.3, 0.5, 0.2, 0.1, 0.05}), 0.0));
 }

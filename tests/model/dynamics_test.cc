@@ -112,7 +112,8 @@ TEST(Dynamics, RestoringPowerBalance) {
     const Vec6 eta = x.head<6>(), nu = x.tail<6>();
     const Vec6 eta_dot = KinematicsMatrix<double>(eta) * nu;
     const double h = 1e-6;
-    const double dU = (RestoringPotential(v, eta + h * eta_dot) - RestoringPotential(v, eta - h * eta_dot)) / (2 * h);
+    const double dU =
+        (RestoringPotential(v, eta + h * eta_dot) - RestoringPotential(v, eta - h * eta_dot)) / (2 * h);
     EXPECT_NEAR(dU, nu.dot(Restoring<double>(v, eta)), 1e-6);
   }
 }
@@ -134,7 +135,8 @@ TEST(Dynamics, EulerRatesReproduceTheAngularVelocity) {
     const Vec3 e = x.segment<3>(3), w = x.tail<3>();
     const Vec3 ed = EulerRateTransform<double>(e) * w;
     const double h = 1e-6;
-    const Mat3 dR = (RotationBodyToNed<double>(Vec3(e + h * ed)) - RotationBodyToNed<double>(Vec3(e - h * ed))) / (2 * h);
+    const Mat3 dR =
+        (RotationBodyToNed<double>(Vec3(e + h * ed)) - RotationBodyToNed<double>(Vec3(e - h * ed))) / (2 * h);
     EXPECT_TRUE(test::Near(dR, Mat3(RotationBodyToNed<double>(e) * Skew<double>(w)), 1e-7));
   }
 }
@@ -171,8 +173,9 @@ TEST(Dynamics, CurrentModelEqualsFossensRelativeFormForZeroCg) {
     nu_r.head<3>() -= R.transpose() * vc;
     Vec6 nur_dot = xd.tail<6>();
     nur_dot.head<3>() += Vec3(x.tail<3>()).cross(R.transpose() * vc);  // - nu_c_dot
-    const Vec6 lhs = m.M * nur_dot + CoriolisForce<double>(m.M_rb, nu_r) + CoriolisForce<double>(m.M_a, nu_r) +
-                     DampingForce<double>(m.vehicle, nu_r) + Restoring<double>(m.vehicle, Vec6(x.head<6>()));
+    const Vec6 lhs = m.M * nur_dot + CoriolisForce<double>(m.M_rb, nu_r) +
+                     CoriolisForce<double>(m.M_a, nu_r) + DampingForce<double>(m.vehicle, nu_r) +
+                     Restoring<double>(m.vehicle, Vec6(x.head<6>()));
     EXPECT_TRUE(test::Near(lhs, tau, 1e-9));
   }
 }
@@ -196,7 +199,8 @@ TEST(Dynamics, AutoDiffJacobianMatchesCentralDifferences) {
       Vec12 xp = x, xm = x;
       xp(j) += h;
       xm(j) -= h;
-      jfd.col(j) = (StateDerivative<double>(m, xp, tau, vc) - StateDerivative<double>(m, xm, tau, vc)) / (2 * h);
+      jfd.col(j) =
+          (StateDerivative<double>(m, xp, tau, vc) - StateDerivative<double>(m, xm, tau, vc)) / (2 * h);
     }
     EXPECT_TRUE(test::Near(jad, jfd, 1e-6, 1e-6));
     // Values agree to rounding (the AutoDiff expression tree reorders a few operations).

@@ -51,7 +51,8 @@ TEST(Energy, ConservedWithDampingOff) {
   const SimulationResult r = Simulate(m, FreeRun(TumblingStart(), 30.0, 1e-10, 1e-12));
   const double e0 = TotalEnergy(m, r.states.col(0));
   double worst = 0.0;
-  for (int k = 0; k < r.samples(); ++k) worst = std::max(worst, std::abs(TotalEnergy(m, r.states.col(k)) - e0));
+  for (int k = 0; k < r.samples(); ++k)
+    worst = std::max(worst, std::abs(TotalEnergy(m, r.states.col(k)) - e0));
   // Local error per step is ~rtol; over ~1e4 steps the drift stays below 1e-6 relative.
   EXPECT_LT(worst / std::abs(e0), 1e-6);
 }

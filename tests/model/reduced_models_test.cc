@@ -92,7 +92,7 @@ TEST(ReducedModels, DerivativeIsTheFullModelWithOutOfPlaneMotionConstrained) {
       // M_r nu_r_dot equals the in-plane rows of the full model's generalised forces.
       Vec6 tau6 = Vec6::Zero();
       for (int a = 0; a < k; ++a) tau6(rm.dofs[a]) = tau(a);
-      const Vec6 f = GeneralizedForces(Bench(), EmbedState(rm, x), tau6, Vec3::Zero());
+      const Vec6 f = GeneralizedForces<double>(Bench(), EmbedState(rm, x), tau6, Vec3::Zero());
       const VecX xd = ReducedDerivative(rm, x, tau);
       for (int a = 0; a < k; ++a) EXPECT_NEAR((rm.M * xd.tail(k))(a), f(rm.dofs[a]), 1e-10);
       EXPECT_TRUE(test::Near(RestrictState(rm, EmbedState(rm, x)), x, 0.0));
@@ -117,7 +117,7 @@ TEST(ReducedModels, TrajectoriesAgreeWithTheFullModelInInvariantPlanes) {
     const int k = rm.dof_count();
     VecX x0(2 * k), tau(k);
     x0.setZero();
-    x0(k) = 0.2;         // surge
+    x0(k) = 0.2;          // surge
     x0(2 * k - 1) = 0.1;  // yaw rate or pitch rate
     tau << 20, -15, 3;
     Scenario sc;
@@ -140,7 +140,8 @@ TEST(ReducedModels, TrajectoriesAgreeWithTheFullModelInInvariantPlanes) {
         },
         xr, 0.0, 30.0, 0.005);
     // Same RK4 step on the same equations: agreement to rounding over 6000 steps.
-    EXPECT_TRUE(test::Near(RestrictState(rm, xf_full), Eigen::Map<const VecX>(xr.data(), 2 * k), 1e-9)) << rm.name;
+    EXPECT_TRUE(test::Near(RestrictState(rm, xf_full), Eigen::Map<const VecX>(xr.data(), 2 * k), 1e-9))
+        << rm.name;
     // Out-of-plane states stayed at zero.
     const Vec12 back = EmbedState(rm, RestrictState(rm, xf_full));
     EXPECT_TRUE(test::Near(xf_full, back, 1e-12)) << rm.name;

@@ -15,12 +15,12 @@ namespace {
 
 TEST(Vehicle, BenchmarkThrusterMatrixRoundsToTable311) {
   Mat6X t = BenchmarkThrusterConfiguration();
-  Mat6 table;  // Table 3.11, printed to 3 decimals
-  table << 0, 0, 0, 0, 0.707, 0.707,                //
-      -0.707, 0.707, 0, 0, 0.707, -0.707,            //
-      0.707, 0.707, 1, 1, 0, 0,                      //
-      0.109, -0.109, -0.275, 0.275, 0, 0,            //
-      0.278, 0.278, -0.035, -0.035, 0.304, 0.304,    //
+  Mat6 table;                                      // Table 3.11, printed to 3 decimals
+  table << 0, 0, 0, 0, 0.707, 0.707,               //
+      -0.707, 0.707, 0, 0, 0.707, -0.707,          //
+      0.707, 0.707, 1, 1, 0, 0,                    //
+      0.109, -0.109, -0.275, 0.275, 0, 0,          //
+      0.278, 0.278, -0.035, -0.035, 0.304, 0.304,  //
       -0.278, 0.278, 0, 0, -0.466, 0.466;
   // The table truncates rather than rounds in places (0.0355 -> 0.035, 0.46704 -> 0.466), so
   // allow a little over one unit in the third decimal.

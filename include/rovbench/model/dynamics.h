@@ -19,11 +19,11 @@ namespace rovbench {
 /// Immutable data derived once from a Vehicle (no allocation in the right-hand side).
 struct Model {
   Vehicle vehicle;
-  Mat6 M_rb;        ///< rigid-body inertia (Eq. 1.3)
-  Mat6 M_a;         ///< added mass (symmetrised copy of vehicle.added_mass)
-  Mat6 M;           ///< M = M_RB + M_A (Eq. 1.29)
-  Mat6 M_inv;       ///< M^-1, precomputed: the hot path multiplies, never solves
-  Mat6X thrust_map; ///< T F_T (6 x n): body wrench per command volt [N/V, N m/V]
+  Mat6 M_rb;                      ///< rigid-body inertia (Eq. 1.3)
+  Mat6 M_a;                       ///< added mass (symmetrised copy of vehicle.added_mass)
+  Mat6 M;                         ///< M = M_RB + M_A (Eq. 1.29)
+  Mat6 M_inv;                     ///< M^-1, precomputed: the hot path multiplies, never solves
+  Mat6X thrust_map;               ///< T F_T (6 x n): body wrench per command volt [N/V, N m/V]
   double euler_margin_cos = 0.0;  ///< |cos(theta)| below this stops Euler kinematics
   bool diagonal_damping = false;  ///< D_L and D_Q diagonal (the book's case): 6 products, not 72
   Vec6 linear_damping_diag;       ///< diag(D_L) when diagonal_damping
@@ -81,6 +81,12 @@ Mat6T<S> KinematicsMatrix(const Vec6T<S>& eta);
 template <typename S>
 Vec12T<S> StateDerivative(const Model& model, const Vec12T<S>& x, const Vec6T<S>& tau,
                           const Vec3& current_ned);
+
+/// The generalised forces f of M nu_dot = f [N, N m]: tau - C nu - D nu - g(eta) with the current
+/// terms of StateDerivative. The reduced models take their in-plane rows.
+template <typename S>
+Vec6T<S> GeneralizedForces(const Model& model, const Vec12T<S>& x, const Vec6T<S>& tau,
+                           const Vec3& current_ned);
 
 /// Body-frame wrench of the thrusters for commands u_bar [V]: T F_T sat(u_bar) (Sect. 3.7).
 /// Returns the saturated commands through `saturated` (n).

@@ -20,13 +20,13 @@ enum class Plane { StationKeeping, Horizontal, Vertical };
 
 struct ReducedModel {
   Plane plane;
-  std::string name;                ///< "station-keeping", "horizontal" or "vertical"
-  std::vector<int> dofs;           ///< indices of the kept entries of nu (and of eta) in the full model
+  std::string name;                      ///< "station-keeping", "horizontal" or "vertical"
+  std::vector<int> dofs;                 ///< indices of the kept entries of nu (and of eta) in the full model
   std::vector<std::string> state_names;  ///< 2k names, e.g. x y psi u v r
-  MatX M;                          ///< k x k in-plane block of M = M_RB + M_A
-  MatX M_inv;                      ///< its inverse
-  MatX thrust_map;                 ///< k x n: in-plane rows of T F_T [N/V, N m/V]
-  const Model* full = nullptr;     ///< the full model the forces come from (must outlive this)
+  MatX M;                                ///< k x k in-plane block of M = M_RB + M_A
+  MatX M_inv;                            ///< its inverse
+  MatX thrust_map;                       ///< k x n: in-plane rows of T F_T [N/V, N m/V]
+  const Model* full = nullptr;           ///< the full model the forces come from (must outlive this)
 
   int dof_count() const { return static_cast<int>(dofs.size()); }
 };
@@ -45,9 +45,5 @@ VecX RestrictState(const ReducedModel& rm, const Vec12& x_full);
 
 /// x_r_dot for a reduced state (2k) and an in-plane wrench tau_r (k) [N, N m]; still water.
 VecX ReducedDerivative(const ReducedModel& rm, const VecX& x_reduced, const VecX& tau_reduced);
-
-/// Generalised forces f with M nu_dot = f for the full model (f = tau - C nu - D nu - g, with the
-/// current terms of StateDerivative) [N, N m]; shared by the full and the reduced models.
-Vec6 GeneralizedForces(const Model& model, const Vec12& x, const Vec6& tau, const Vec3& current_ned);
 
 }  // namespace rovbench

@@ -31,7 +31,7 @@ using VecX = Eigen::VectorXd;
 using MatX = Eigen::MatrixXd;
 
 /// Names of the 12 states in order, as used in CSV headers and operating points.
-inline constexpr const char* kStateNames[12] = {"x",     "y",   "z", "phi", "theta", "psi",
-                                                "u",     "v",   "w", "p",   "q",     "r"};
+inline constexpr const char* kStateNames[12] = {"x", "y", "z", "phi", "theta", "psi",
+                                                "u", "v", "w", "p",   "q",     "r"};
 
 }  // namespace rovbench

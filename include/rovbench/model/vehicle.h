@@ -14,11 +14,11 @@ namespace rovbench {
 /// T1, T2 push along x with lever arm gamma (yaw) and epsilon (pitch); T3, T4 are tilted by beta
 /// in the y-z plane with lever arms delta (roll) and alpha (pitch/yaw).
 struct FourThrusterGeometry {
-  double alpha_m = 0.0;   ///< lever arm of T3/T4 for pitch and yaw [m]
-  double beta_rad = 0.0;  ///< tilt of T3/T4 from the z axis [rad]
-  double gamma_m = 0.0;   ///< lever arm of T1/T2 for yaw [m]
-  double delta_m = 0.0;   ///< lever arm of T3/T4 for roll [m]
-  double epsilon_m = 0.0; ///< lever arm of T1/T2 for pitch [m]
+  double alpha_m = 0.0;    ///< lever arm of T3/T4 for pitch and yaw [m]
+  double beta_rad = 0.0;   ///< tilt of T3/T4 from the z axis [rad]
+  double gamma_m = 0.0;    ///< lever arm of T1/T2 for yaw [m]
+  double delta_m = 0.0;    ///< lever arm of T3/T4 for roll [m]
+  double epsilon_m = 0.0;  ///< lever arm of T1/T2 for pitch [m]
 };
 
 /// Builds T (6 x 4) of Eq. 1.36 from the four-thruster geometry.
@@ -31,21 +31,21 @@ Mat6X BenchmarkThrusterConfiguration();
 /// A complete vehicle. Matrices are 6x6 in the order [u v w p q r] unless stated otherwise.
 struct Vehicle {
   std::string name = "vehicle";
-  double mass_kg = 0.0;          ///< m: rigid-body mass [kg]
-  double gravity_m_s2 = 9.81;    ///< g [m/s^2]
-  double weight_N = 0.0;         ///< W = m g [N]
-  double buoyancy_N = 0.0;       ///< B = rho g V [N]
-  Mat3 inertia_kg_m2 = Mat3::Zero();  ///< I_O: inertia tensor about the body origin [kg m^2], as it
-                                      ///< stands in M_RB (Eq. 1.3): [[Ix, -Ixy, -Ixz], ...]
-  Vec3 r_g_m = Vec3::Zero();     ///< r_G: centre of gravity in body axes [m]
-  Vec3 r_b_m = Vec3::Zero();     ///< r_B: centre of buoyancy in body axes [m]
-  Mat6 added_mass = Mat6::Zero();        ///< M_A = -[X_udot ...] (SI: kg, kg m, kg m^2)
-  Mat6 linear_damping = Mat6::Zero();    ///< D_L = -diag(X_u, ...) (SI: N s/m, N m s/rad)
-  Mat6 quadratic_damping = Mat6::Zero(); ///< D_Q, D(nu) = D_L + D_Q diag(|nu|) (SI)
-  Mat6X thruster_matrix;                 ///< T (6 x n): tau = T u [N, N m per N]
-  double thruster_gain = 1.0;            ///< f_T: thrust per command volt [N/V] (Sect. 1.3)
-  VecX command_min_V;                    ///< lower limit of each thruster command [V] (n)
-  VecX command_max_V;                    ///< upper limit of each thruster command [V] (n)
+  double mass_kg = 0.0;                   ///< m: rigid-body mass [kg]
+  double gravity_m_s2 = 9.81;             ///< g [m/s^2]
+  double weight_N = 0.0;                  ///< W = m g [N]
+  double buoyancy_N = 0.0;                ///< B = rho g V [N]
+  Mat3 inertia_kg_m2 = Mat3::Zero();      ///< I_O: inertia tensor about the body origin [kg m^2], as it
+                                          ///< stands in M_RB (Eq. 1.3): [[Ix, -Ixy, -Ixz], ...]
+  Vec3 r_g_m = Vec3::Zero();              ///< r_G: centre of gravity in body axes [m]
+  Vec3 r_b_m = Vec3::Zero();              ///< r_B: centre of buoyancy in body axes [m]
+  Mat6 added_mass = Mat6::Zero();         ///< M_A = -[X_udot ...] (SI: kg, kg m, kg m^2)
+  Mat6 linear_damping = Mat6::Zero();     ///< D_L = -diag(X_u, ...) (SI: N s/m, N m s/rad)
+  Mat6 quadratic_damping = Mat6::Zero();  ///< D_Q, D(nu) = D_L + D_Q diag(|nu|) (SI)
+  Mat6X thruster_matrix;                  ///< T (6 x n): tau = T u [N, N m per N]
+  double thruster_gain = 1.0;             ///< f_T: thrust per command volt [N/V] (Sect. 1.3)
+  VecX command_min_V;                     ///< lower limit of each thruster command [V] (n)
+  VecX command_max_V;                     ///< upper limit of each thruster command [V] (n)
 
   int thruster_count() const { return static_cast<int>(thruster_matrix.cols()); }
 };

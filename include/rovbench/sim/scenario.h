@@ -15,8 +15,8 @@ namespace rovbench {
 /// nearest row holds.
 struct InputSchedule {
   enum class Interpolation { Previous, Linear };
-  std::vector<double> times_s;    ///< strictly increasing
-  std::vector<VecX> commands_V;   ///< same length as times_s, each of size n
+  std::vector<double> times_s;   ///< strictly increasing
+  std::vector<VecX> commands_V;  ///< same length as times_s, each of size n
   Interpolation interpolation = Interpolation::Previous;
 
   static InputSchedule Constant(const VecX& commands_V);
@@ -38,13 +38,13 @@ struct Disturbance {
   enum class Frame { Body, Earth };
   Kind kind = Kind::None;
   Frame frame = Frame::Body;
-  Vec6 constant = Vec6::Zero();          ///< Constant: the wrench
-  Vec6 offset = Vec6::Zero();            ///< Sinusoid: offset + amplitude sin(frequency t + phase)
+  Vec6 constant = Vec6::Zero();  ///< Constant: the wrench
+  Vec6 offset = Vec6::Zero();    ///< Sinusoid: offset + amplitude sin(frequency t + phase)
   Vec6 amplitude = Vec6::Zero();
   Vec6 frequency_rad_s = Vec6::Zero();
   Vec6 phase_rad = Vec6::Zero();
-  std::vector<double> times_s;           ///< Table: strictly increasing times
-  std::vector<Vec6> values;              ///< Table: wrench at each time, linearly interpolated
+  std::vector<double> times_s;  ///< Table: strictly increasing times
+  std::vector<Vec6> values;     ///< Table: wrench at each time, linearly interpolated
 
   /// The wrench in the frame it was given, at time t.
   Vec6 At(double t) const;
@@ -66,10 +66,10 @@ struct SolverOptions {
 };
 
 struct Scenario {
-  double duration_s = 300.0;     ///< simulated time [s]
-  double sample_time_s = 0.1;    ///< spacing of the result rows [s]
+  double duration_s = 300.0;            ///< simulated time [s]
+  double sample_time_s = 0.1;           ///< spacing of the result rows [s]
   Vec12 initial_state = Vec12::Zero();  ///< [eta; nu] at t = 0
-  InputSchedule inputs;          ///< thruster commands [V]
+  InputSchedule inputs;                 ///< thruster commands [V]
   Environment environment;
   SolverOptions solver;
 };

@@ -8,9 +8,9 @@ namespace rovbench {
 
 /// Results on the sample grid t_k = k Ts (k = 0, 1, ...), plus the final time if it is off-grid.
 struct SimulationResult {
-  VecX t;          ///< sample times [s] (N)
-  MatX states;     ///< 12 x N: [eta; nu] at each sample
-  MatX commands;   ///< n x N: saturated thruster commands [V] at each sample (right-continuous)
+  VecX t;                    ///< sample times [s] (N)
+  MatX states;               ///< 12 x N: [eta; nu] at each sample
+  MatX commands;             ///< n x N: saturated thruster commands [V] at each sample (right-continuous)
   long rhs_evaluations = 0;  ///< calls of the right-hand side
   long steps = 0;            ///< solver steps taken
   double wall_time_s = 0.0;  ///< wall-clock time of the integration
