@@ -52,14 +52,8 @@ InputSchedule ReadInputs(const Ctx& in, int n) {
     return s;
   }
   ReadRows(in.Child("table"), n, &s.times_s, &s.commands_V);
-  if (in.Has("interpolation")) {
-    const Ctx ip = in.Child("interpolation");
-    const std::string m = ip.String();
-    if (m == "linear") {
-      s.interpolation = InputSchedule::Interpolation::Linear;
-    } else if (m != "previous") {
-      ip.Fail(fmt::format("'{}' is not one of previous, linear", m));
-    }
+  if (in.Has("interpolation") && in.Child("interpolation").OneOf({"previous", "linear"}) == 1) {
+    s.interpolation = InputSchedule::Interpolation::Linear;
   }
   return s;
 }
@@ -67,15 +61,7 @@ InputSchedule ReadInputs(const Ctx& in, int n) {
 Disturbance ReadDisturbance(const Ctx& d) {
   d.OnlyKeys({"frame", "constant", "sinusoid", "table"});
   Disturbance out;
-  if (d.Has("frame")) {
-    const Ctx f = d.Child("frame");
-    const std::string s = f.String();
-    if (s == "earth") {
-      out.frame = Disturbance::Frame::Earth;
-    } else if (s != "body") {
-      f.Fail(fmt::format("'{}' is not one of body, earth", s));
-    }
-  }
+  if (d.Has("frame") && d.Child("frame").OneOf({"body", "earth"}) == 1) out.frame = Disturbance::Frame::Earth;
   const int given = int(d.Has("constant")) + int(d.Has("sinusoid")) + int(d.Has("table"));
   if (given != 1) d.Fail("give exactly one of constant, sinusoid or table");
   if (d.Has("constant")) {
@@ -110,15 +96,7 @@ Scenario FromCtx(const Ctx& root, int n) {
   if (root.Has("solver")) {
     const Ctx so = root.Child("solver");
     so.OnlyKeys({"method", "rtol", "atol", "step_s"});
-    if (so.Has("method")) {
-      const Ctx m = so.Child("method");
-      const std::string name = m.String();
-      if (name == "rk4") {
-        s.solver.kind = SolverKind::Rk4;
-      } else if (name != "dopri5") {
-        m.Fail(fmt::format("'{}' is not one of dopri5, rk4", name));
-      }
-    }
+    if (so.Has("method") && so.Child("method").OneOf({"dopri5", "rk4"}) == 1) s.solver.kind = SolverKind::Rk4;
     if (so.Has("rtol")) s.solver.rtol = so.Child("rtol").Number();
     if (so.Has("atol")) s.solver.atol = so.Child("atol").Number();
     if (so.Has("step_s")) s.solver.rk4_step_s = so.Child("step_s").Number();

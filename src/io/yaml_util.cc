@@ -78,6 +78,19 @@ std::string Ctx::String() const {
   return node.Scalar();
 }
 
+int Ctx::OneOf(std::initializer_list<const char*> choices) const {
+  const std::string s = String();
+  int i = 0;
+  std::string list;
+  for (const char* c : choices) {
+    if (s == c) return i;
+    if (!list.empty()) list += ", ";
+    list += c;
+    ++i;
+  }
+  Fail(fmt::format("'{}' is not one of {}", s, list));
+}
+
 std::vector<double> Ctx::Numbers() const {
   RequireSequence();
   std::vector<double> out;

@@ -29,6 +29,8 @@ struct Ctx {
 
   double Number() const;  ///< a finite scalar number
   std::string String() const;
+  /// A string that must be one of `choices`; returns its index.
+  int OneOf(std::initializer_list<const char*> choices) const;
   std::vector<double> Numbers() const;        ///< a flat sequence of numbers
   VecX Vector(int expected_size = -1) const;  ///< a flat sequence, optionally of a fixed size
   MatX Matrix(int rows, int cols) const;      ///< a sequence of rows; -1 leaves a size free
