@@ -11,6 +11,7 @@ PACKAGES=(
   libcli11-dev         # command line
   libfmt-dev           # formatting
   libmatio-dev         # MATLAB .mat output
+  libslicot-dev liblapack-dev libblas-dev gfortran   # SLICOT: transmission zeros, minimal realisation
   libplplot-dev plplot-driver-cairo   # PNG plots
   libgtest-dev libgmock-dev           # unit tests
   libbenchmark-dev     # make bench
