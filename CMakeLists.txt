@@ -14,6 +14,11 @@ option(ROVBENCH_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 option(ROVBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 at -O3 reports -Wrestrict inside libstdc++'s char_traits for ordinary std::string
+  # concatenation (GCC bug 105329, fixed in 13); the warning is false and would bury real ones.
+  add_compile_options(-Wno-restrict)
+endif()
 if(ROVBENCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -24,6 +29,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
@@ -35,11 +41,20 @@ add_library(rovbench_core
   src/model/reduced_models.cc
   src/sim/scenario.cc
   src/sim/simulator.cc
+  src/analysis/state_space.cc
   src/analysis/book_linear.cc
+  src/analysis/linearize.cc
+  src/analysis/properties.cc
+  src/analysis/frequency.cc
+  src/analysis/interaction.cc
+  src/analysis/time_response.cc
+  src/analysis/report.cc
 )
 add_library(rovbench::core ALIAS rovbench_core)
 target_include_directories(rovbench_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(rovbench_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt)
+find_library(SLICOT_LIBRARY slicot REQUIRED)
+find_package(LAPACK REQUIRED)
+target_link_libraries(rovbench_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt PRIVATE ${SLICOT_LIBRARY} LAPACK::LAPACK gfortran)
 
 # File formats and plots.
 add_library(rovbench_io
@@ -49,15 +64,18 @@ add_library(rovbench_io
   src/io/results.cc
   src/io/plot.cc
   src/io/atomic_file.cc
+  src/io/analysis_plots.cc
+  src/io/analysis_report.cc
 )
 add_library(rovbench::io ALIAS rovbench_io)
-target_link_libraries(rovbench_io PUBLIC rovbench::core yaml-cpp PRIVATE PkgConfig::MATIO PkgConfig::PLPLOT)
+target_link_libraries(rovbench_io PUBLIC rovbench::core yaml-cpp PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO PkgConfig::PLPLOT)
 target_compile_definitions(rovbench_io PRIVATE ROVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(rovbench
   apps/rovbench/main.cc
   apps/rovbench/cmd_simulate.cc
   apps/rovbench/cmd_vehicle.cc
+  apps/rovbench/cmd_analyze.cc
 )
 target_link_libraries(rovbench PRIVATE rovbench::io CLI11::CLI11)
 

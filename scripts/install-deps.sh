@@ -9,6 +9,7 @@ PACKAGES=(
   libboost-dev         # Boost.Odeint integrators
   libyaml-cpp-dev      # vehicle and scenario files
   libcli11-dev         # command line
+  nlohmann-json3-dev   # JSON reports
   libfmt-dev           # formatting
   libmatio-dev         # MATLAB .mat output
   libslicot-dev liblapack-dev libblas-dev gfortran   # SLICOT: transmission zeros, minimal realisation

@@ -21,11 +21,18 @@ rovbench_test(test_sim
   sim/simulator_test.cc
   sim/open_loop_test.cc
 )
-rovbench_test(test_analysis analysis/book_linear_test.cc)
+rovbench_test(test_analysis
+  analysis/book_linear_test.cc
+  analysis/linearize_test.cc
+  analysis/properties_test.cc
+  analysis/frequency_test.cc
+  analysis/interaction_test.cc
+)
 rovbench_test(test_io
   io/vehicle_yaml_test.cc
   io/scenario_yaml_test.cc
   io/results_test.cc
 )
-rovbench_test(test_cli cli/cli_test.cc)
+rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc)
+target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_cli rovbench)

@@ -16,13 +16,17 @@ int main(int argc, char** argv) {
   // Each Add* registers its subcommand; the returned action runs after a successful parse.
   const auto sim_action = rovbench::cli::AddSimulate(app);
   const auto veh_action = rovbench::cli::AddVehicle(app);
+  const auto analyze_action = rovbench::cli::AddAnalyze(app);
   // CLI11 would only say "a subcommand is required"; name the word it did not know.
-  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "simulate" &&
-      std::string(argv[1]) != "vehicle") {
-    fmt::print(stderr,
-               "rovbench: error: unknown subcommand '{}' (expected simulate or vehicle; see --help)\n",
-               argv[1]);
-    return 2;
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string sub = argv[1];
+    if (sub != "simulate" && sub != "vehicle" && sub != "analyze") {
+      fmt::print(
+          stderr,
+          "rovbench: error: unknown subcommand '{}' (expected simulate, analyze or vehicle; see --help)\n",
+          sub);
+      return 2;
+    }
   }
   try {
     app.parse(argc, argv);
@@ -33,6 +37,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("simulate")) return sim_action();
     if (app.got_subcommand("vehicle")) return veh_action();
+    if (app.got_subcommand("analyze")) return analyze_action();
     return 2;
   } catch (const rovbench::InputError& e) {
     fmt::print(stderr, "rovbench: error: {}\n", e.what());

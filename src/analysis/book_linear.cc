@@ -1,7 +1,5 @@
 #include "rovbench/analysis/book_linear.h"
 
-#include <Eigen/SVD>
-
 namespace rovbench {
 
 Mat6 BookCoriolisLinear(const Model& model, double u_o, double w_o) {
@@ -29,23 +27,6 @@ StateSpace BookVelocityModel(const Model& model, double u_o, double w_o) {
   ss.outputs = ss.states;
   for (Eigen::Index i = 0; i < ss.B.cols(); ++i) ss.inputs.push_back("u" + std::to_string(i + 1));
   return ss;
-}
-
-int ControllabilityRank(const MatX& A, const MatX& B, double tol) {
-  const Eigen::Index n = A.rows(), m = B.cols();
-  MatX ctrb(n, n * m);
-  MatX block = B;
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const double nb = block.norm();
-    ctrb.middleCols(k * m, m) = nb > 0.0 ? MatX(block / nb) : block;
-    block = A * block;
-  }
-  const Eigen::JacobiSVD<MatX> svd(ctrb);
-  const auto& s = svd.singularValues();
-  if (s.size() == 0 || s(0) == 0.0) return 0;
-  int rank = 0;
-  for (Eigen::Index i = 0; i < s.size(); ++i) rank += s(i) > tol * s(0) ? 1 : 0;
-  return rank;
 }
 
 }  // namespace rovbench

@@ -23,6 +23,7 @@ constexpr int kPageHeightPx = 1300;
 constexpr PLINT kInk = 1;
 constexpr PLINT kGrid = 2;
 constexpr PLINT kData = 3;
+constexpr PLINT kLinear = 4;
 
 struct Panel {
   int state;          // row of SimulationResult::states
@@ -82,8 +83,9 @@ void CheckPlottable(const SimulationResult& r, const std::string& path) {
   }
 }
 
+// `overlay` (the linear model's prediction) is drawn dashed over the data when not empty.
 void DrawPanel(plstream& pls, const Panel& panel, const std::vector<PLFLT>& t, const std::vector<PLFLT>& y,
-               double vx0, double vx1, double vy0, double vy1) {
+               const std::vector<PLFLT>& overlay, double vx0, double vx1, double vy0, double vy1) {
   double t_lo = 0.0, t_hi = 0.0, y_lo = 0.0, y_hi = 0.0;
   if (t.size() == 1) {
     AxisRange(t.front(), t.front(), &t_lo, &t_hi);
@@ -92,8 +94,14 @@ void DrawPanel(plstream& pls, const Panel& panel, const std::vector<PLFLT>& t, c
     t_hi = t.back();
     if (!(t_hi > t_lo)) AxisRange(t_lo, t_hi, &t_lo, &t_hi);
   }
-  const auto [y_min, y_max] = std::minmax_element(y.begin(), y.end());
-  AxisRange(*y_min, *y_max, &y_lo, &y_hi);
+  auto [y_min, y_max] = std::minmax_element(y.begin(), y.end());
+  double lo = *y_min, hi = *y_max;
+  if (!overlay.empty()) {
+    const auto [o_min, o_max] = std::minmax_element(overlay.begin(), overlay.end());
+    lo = std::min(lo, *o_min);
+    hi = std::max(hi, *o_max);
+  }
+  AxisRange(lo, hi, &y_lo, &y_hi);
 
   pls.vpor(vx0, vx1, vy0, vy1);
   pls.wind(t_lo, t_hi, y_lo, y_hi);
@@ -117,10 +125,19 @@ void DrawPanel(plstream& pls, const Panel& panel, const std::vector<PLFLT>& t, c
   } else {
     pls.line(n, t.data(), y.data());
   }
+  if (!overlay.empty() && n > 1) {
+    pls.col0(kLinear);
+    pls.lsty(2);  // dashed
+    pls.line(n, t.data(), overlay.data());
+    pls.lsty(1);
+  }
   pls.width(1.0);
 }
 
-void Render(const SimulationResult& r, const std::string& file, const std::string& title) {
+// `linear` (12 x N or empty): a linear model's prediction of each state, NaN rows where the
+// linear model has no such state.
+void Render(const SimulationResult& r, const MatX& linear, const std::string& file,
+            const std::string& title) {
   plstream pls;
   pls.sdev("pngcairo");
   pls.sfnam(file.c_str());
@@ -129,12 +146,13 @@ void Render(const SimulationResult& r, const std::string& file, const std::strin
   pls.scol0(kInk, 0, 0, 0);
   pls.scol0(kGrid, 210, 210, 210);
   pls.scol0(kData, 0, 90, 200);
+  pls.scol0(kLinear, 220, 60, 30);
   pls.init();
   pls.adv(0);
   pls.schr(0.0, 0.5);
 
   const std::vector<PLFLT> t(r.t.data(), r.t.data() + r.t.size());
-  std::vector<PLFLT> y(t.size());
+  std::vector<PLFLT> y(t.size()), overlay;
 
   // Normalised device coordinates: three columns, four rows, the top strip for the title and a
   // gap with a heading above each of the two figures.
@@ -146,7 +164,11 @@ void Render(const SimulationResult& r, const std::string& file, const std::strin
     const double top = (row < 2 ? kTopEta : kTopNu) - (row % 2) * (kRowHeight + kRowGap);
     const double x0 = kLeft + col * (col_width + kColGap);
     for (size_t k = 0; k < t.size(); ++k) y[k] = r.states(kPanels[p].state, static_cast<Eigen::Index>(k));
-    DrawPanel(pls, kPanels[p], t, y, x0, x0 + col_width, top - kRowHeight, top);
+    overlay.clear();
+    if (linear.size() > 0 && std::isfinite(linear(kPanels[p].state, 0))) {
+      for (Eigen::Index k = 0; k < linear.cols(); ++k) overlay.push_back(linear(kPanels[p].state, k));
+    }
+    DrawPanel(pls, kPanels[p], t, y, overlay, x0, x0 + col_width, top - kRowHeight, top);
   }
 
   pls.vpor(0.0, 1.0, 0.0, 1.0);
@@ -160,6 +182,12 @@ void Render(const SimulationResult& r, const std::string& file, const std::strin
   pls.schr(0.0, 0.65);
   pls.ptex(0.5, kTopEta + 0.03, 1.0, 0.0, 0.5, "Positions and Euler angles #gy = [x y z #gf #gh #gq]");
   pls.ptex(0.5, kTopNu + 0.042, 1.0, 0.0, 0.5, "Body-fixed velocities #gn = [u v w p q r]");
+  if (linear.size() > 0) {
+    pls.col0(kData);
+    pls.ptex(0.14, kTopEta + 0.03, 1.0, 0.0, 0.5, "solid: nonlinear model");
+    pls.col0(kLinear);
+    pls.ptex(0.86, kTopEta + 0.03, 1.0, 0.0, 0.5, "dashed: linear model");
+  }
   // The plstream destructor (plend1) finishes the page and closes the file.
 }
 
@@ -168,7 +196,23 @@ void Render(const SimulationResult& r, const std::string& file, const std::strin
 void PlotOpenLoop(const SimulationResult& r, const std::string& png_path, const std::string& title) {
   CheckPlottable(r, png_path);
   // Render returns only after its plstream is destroyed, i.e. the PNG is complete and closed.
-  WriteFileAtomically(png_path, [&](const std::string& tmp) { Render(r, tmp, title); });
+  WriteFileAtomically(png_path, [&](const std::string& tmp) { Render(r, MatX(), tmp, title); });
+}
+
+void PlotLinearVsNonlinear(const SimulationResult& nonlinear, const MatX& linear, const std::string& png_path,
+                           const std::string& title) {
+  CheckPlottable(nonlinear, png_path);
+  if (linear.rows() != 12 || linear.cols() != nonlinear.t.size()) {
+    throw RunError(fmt::format("{}: the linear prediction is {}x{}, expected 12x{}", png_path, linear.rows(),
+                               linear.cols(), nonlinear.t.size()));
+  }
+  for (Eigen::Index i = 0; i < 12; ++i) {
+    // A row is either absent (all NaN) or complete: a NaN inside a row is a broken prediction.
+    if (std::isfinite(linear(i, 0)) && !linear.row(i).allFinite()) {
+      throw RunError(fmt::format("{}: the linear prediction of {} is not finite", png_path, kStateNames[i]));
+    }
+  }
+  WriteFileAtomically(png_path, [&](const std::string& tmp) { Render(nonlinear, linear, tmp, title); });
 }
 
 }  // namespace rovbench

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <Eigen/LU>
+#include <unsupported/Eigen/AutoDiff>
 
 #include "rovbench/model/errors.h"
 
@@ -65,20 +66,45 @@ VecX RestrictState(const ReducedModel& rm, const Vec12& x) {
   return xr;
 }
 
-VecX ReducedDerivative(const ReducedModel& rm, const VecX& xr, const VecX& tau_r) {
+namespace {
+// A zero of the same kind as `like`: for AutoDiff, with a zero derivative vector of the same
+// size, because Eigen's AutoDiffScalar cannot add derivative vectors of different sizes.
+inline double ZeroLike(double) { return 0.0; }
+template <typename D>
+Eigen::AutoDiffScalar<D> ZeroLike(const Eigen::AutoDiffScalar<D>& like) {
+  return Eigen::AutoDiffScalar<D>(0.0, D::Zero(like.derivatives().size()));
+}
+}  // namespace
+
+template <typename S>
+Eigen::Matrix<S, Eigen::Dynamic, 1> ReducedDerivative(const ReducedModel& rm,
+                                                      const Eigen::Matrix<S, Eigen::Dynamic, 1>& xr,
+                                                      const Eigen::Matrix<S, Eigen::Dynamic, 1>& tau_r) {
+  using VecS = Eigen::Matrix<S, Eigen::Dynamic, 1>;
   const int k = rm.dof_count();
-  const Vec12 x = EmbedState(rm, xr);
-  Vec6 tau = Vec6::Zero();
-  for (int a = 0; a < k; ++a) tau(rm.dofs[a]) = tau_r(a);
-  const Vec6 f = GeneralizedForces<double>(*rm.full, x, tau, Vec3::Zero());
-  const Vec6 eta_dot = KinematicsMatrix<double>(Vec6(x.head<6>())) * x.tail<6>();
-  VecX fr(k), xdot(2 * k);
+  const S zero = ZeroLike(xr(0));
+  Vec12T<S> x = Vec12T<S>::Constant(zero);
+  Vec6T<S> tau = Vec6T<S>::Constant(zero);
+  for (int a = 0; a < k; ++a) {
+    x(rm.dofs[a]) = xr(a);
+    x(6 + rm.dofs[a]) = xr(k + a);
+    tau(rm.dofs[a]) = tau_r(a);
+  }
+  const Vec6T<S> f = GeneralizedForces<S>(*rm.full, x, tau, Vec3::Zero());
+  const Vec6T<S> eta_dot = KinematicsMatrix<S>(Vec6T<S>(x.template head<6>())) * x.template tail<6>();
+  VecS fr(k), xdot(2 * k);
   for (int a = 0; a < k; ++a) {
     fr(a) = f(rm.dofs[a]);
     xdot(a) = eta_dot(rm.dofs[a]);
   }
-  xdot.tail(k) = rm.M_inv * fr;
+  xdot.tail(k) = rm.M_inv.cast<S>() * fr;
   return xdot;
 }
+
+template VecX ReducedDerivative<double>(const ReducedModel&, const VecX&, const VecX&);
+using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+template Eigen::Matrix<AD, Eigen::Dynamic, 1> ReducedDerivative<AD>(
+    const ReducedModel&, const Eigen::Matrix<AD, Eigen::Dynamic, 1>&,
+    const Eigen::Matrix<AD, Eigen::Dynamic, 1>&);
 
 }  // namespace rovbench

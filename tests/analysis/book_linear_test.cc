@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <complex>
 
+#include "rovbench/analysis/properties.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -66,9 +67,9 @@ TEST(BookLinear, EigenvaluesMatchSect41) {
 
 TEST(BookLinear, ControllableWithRankSixAndASingularA) {
   const StateSpace ss = BookVelocityModel(Bench(), 0.001, 0.05);
-  EXPECT_EQ(ControllabilityRank(ss.A, ss.B), 6);
+  EXPECT_EQ(ControllabilityRank(ss.A, ss.B).rank, 6);
   // Observability with C = I is rank 6 by duality of the same routine.
-  EXPECT_EQ(ControllabilityRank(ss.A.transpose(), ss.C.transpose()), 6);
+  EXPECT_EQ(ControllabilityRank(ss.A.transpose(), ss.C.transpose()).rank, 6);
   // A is singular (no roll damping): its 2-norm condition number is rounding noise, > 1e15
   // (the book prints 1e22; MODEL_NOTES.md item 9).
   const Eigen::JacobiSVD<MatX> svd(ss.A);
@@ -81,7 +82,7 @@ TEST(BookLinear, RankDropsWhenAnInputColumnIsRemovedFromAnUncontrollablePair) {
   MatX A(2, 2), B(2, 1);
   A << -1, 0, 0, -2;
   B << 1, 0;
-  EXPECT_EQ(ControllabilityRank(A, B), 1);
+  EXPECT_EQ(ControllabilityRank(A, B).rank, 1);
 }
 
 TEST(BookLinear, CoriolisOfEq198IsSkewSymmetric) {

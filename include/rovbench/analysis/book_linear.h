@@ -7,15 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "rovbench/analysis/state_space.h"
 #include "rovbench/model/dynamics.h"
 
 namespace rovbench {
-
-/// A continuous-time state-space model x_dot = A x + B u, y = C x + D u with named signals.
-struct StateSpace {
-  MatX A, B, C, D;
-  std::vector<std::string> states, inputs, outputs;
-};
 
 /// C_L of Eq. 1.98 at the operating point (u_o [m/s], w_o [m/s]), 6x6, skew-symmetric, built
 /// from the diagonal of M ((m - X_udot), (m - Z_wdot)).
@@ -24,10 +19,5 @@ Mat6 BookCoriolisLinear(const Model& model, double u_o, double w_o);
 /// The 6-state velocity model of Eq. 4.2 (states u v w p q r [m/s, rad/s], inputs the n thruster
 /// commands [V], outputs the states).
 StateSpace BookVelocityModel(const Model& model, double u_o, double w_o);
-
-/// Rank of the controllability matrix [B AB ... A^(n-1)B] by SVD: singular values above
-/// tol * (largest singular value) count. The matrix is built with each block normalised to
-/// unit norm so that badly scaled powers of A do not swamp the tolerance.
-int ControllabilityRank(const MatX& A, const MatX& B, double tol = 1e-10);
 
 }  // namespace rovbench

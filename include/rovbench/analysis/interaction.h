@@ -42,9 +42,9 @@ ScalingMethod ParseScaling(const std::string& name);  ///< "edmunds", "one-norm"
 /// plant as u = P diag(post) K_s diag(pre) e.
 struct Scaling {
   ScalingMethod method;
-  double w_rad_s = 0.0;           ///< design frequency
-  VecX pre, post;                 ///< positive diagonal compensators (n)
-  std::vector<int> pairing;       ///< input index (0-based) paired with each output
+  double w_rad_s = 0.0;               ///< design frequency
+  VecX pre, post;                     ///< positive diagonal compensators (n)
+  std::vector<int> pairing;           ///< input index (0-based) paired with each output
   double row_dominance_before = 0.0;  ///< max_i row_i(w0) of G as given
   double row_dominance_after = 0.0;   ///< max_i row_i(w0) of G_s
   double col_dominance_before = 0.0;  ///< max_j col_j(w0) of G as given

@@ -13,10 +13,10 @@ namespace rovbench {
 
 /// One eigenvalue of A with its continuous-time characteristics.
 struct Mode {
-  std::complex<double> eigenvalue;   ///< [1/s]
-  double natural_frequency_rad_s;    ///< |lambda|
-  double damping_ratio;              ///< -Re(lambda) / |lambda| (1 for lambda = 0 by convention: see docs)
-  double time_constant_s;            ///< -1 / Re(lambda) for Re < 0; +inf otherwise
+  std::complex<double> eigenvalue;  ///< [1/s]
+  double natural_frequency_rad_s;   ///< |lambda|
+  double damping_ratio;             ///< -Re(lambda) / |lambda| (1 for lambda = 0 by convention: see docs)
+  double time_constant_s;           ///< -1 / Re(lambda) for Re < 0; +inf otherwise
 };
 
 enum class Stability { AsymptoticallyStable, MarginallyStable, Unstable };
@@ -24,7 +24,7 @@ enum class Stability { AsymptoticallyStable, MarginallyStable, Unstable };
 struct ModalAnalysis {
   std::vector<Mode> modes;  ///< sorted by real part, then imaginary part
   Stability stability;
-  std::string verdict;      ///< one sentence, e.g. "marginally stable: 1 eigenvalue at 0 (|Re| <= 1e-9)"
+  std::string verdict;  ///< one sentence, e.g. "marginally stable: 1 eigenvalue at 0 (|Re| <= 1e-9)"
 };
 
 /// Eigenvalues of A (n x n) with damping ratio, natural frequency and time constant. An eigenvalue
@@ -40,8 +40,8 @@ std::vector<std::complex<double>> TransmissionZeros(const StateSpace& ss);
 /// Rank of a matrix by SVD: singular values above tol * sigma_max count (relative tolerance).
 struct RankResult {
   int rank = 0;
-  int full = 0;             ///< the rank that "full" means here (n)
-  double tolerance = 0.0;   ///< the relative tolerance used
+  int full = 0;            ///< the rank that "full" means here (n)
+  double tolerance = 0.0;  ///< the relative tolerance used
   VecX singular_values;
 };
 
@@ -66,8 +66,10 @@ std::vector<PbhResult> PbhTest(const MatX& A, const MatX& B, const MatX& C, doub
 double ConditionNumber(const MatX& A);
 
 /// Minimal realisation: uncontrollable and unobservable modes removed (SLICOT TB01PD, orthogonal
-/// staircase reductions), with the tolerance `tol` (0: SLICOT's default). State names are lost
-/// (the states are new coordinates) and become x1..xr; inputs and outputs keep their names.
+/// staircase reductions), with the relative rank tolerance `tol` (0: sqrt(eps), MATLAB minreal's
+/// default; SLICOT's own default, n^2 eps, is below the staircase's rounding and keeps exactly
+/// cancelled modes in about 1 random case in 10). State names are lost (the states are new
+/// coordinates) and become x1..xr; inputs and outputs keep their names.
 StateSpace MinimalRealization(const StateSpace& ss, double tol = 0.0);
 
 }  // namespace rovbench

@@ -10,10 +10,10 @@
 namespace rovbench {
 
 struct StateSpace {
-  MatX A;  ///< n x n
-  MatX B;  ///< n x m
-  MatX C;  ///< p x n
-  MatX D;  ///< p x m
+  MatX A;                                            ///< n x n
+  MatX B;                                            ///< n x m
+  MatX C;                                            ///< p x n
+  MatX D;                                            ///< p x m
   std::vector<std::string> states, inputs, outputs;  ///< n, m and p names
   double sample_time_s = 0.0;  ///< 0: continuous time; > 0: discrete time with this period [s]
 

@@ -13,4 +13,10 @@ namespace rovbench {
 /// Written atomically; throws InputError if the file cannot be written.
 void PlotOpenLoop(const SimulationResult& r, const std::string& png_path, const std::string& title);
 
+/// The same panels with a linear model's prediction drawn dashed over the nonlinear run (the
+/// book's Fig. 4.2). `linear` is 12 x N on the run's sample times, in the full state order; rows
+/// of NaN mark states the linear model does not have.
+void PlotLinearVsNonlinear(const SimulationResult& nonlinear, const MatX& linear, const std::string& png_path,
+                           const std::string& title);
+
 }  // namespace rovbench

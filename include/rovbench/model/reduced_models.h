@@ -44,6 +44,13 @@ Vec12 EmbedState(const ReducedModel& rm, const VecX& x_reduced);
 VecX RestrictState(const ReducedModel& rm, const Vec12& x_full);
 
 /// x_r_dot for a reduced state (2k) and an in-plane wrench tau_r (k) [N, N m]; still water.
-VecX ReducedDerivative(const ReducedModel& rm, const VecX& x_reduced, const VecX& tau_reduced);
+/// Templated on the scalar (instantiated for double and AutoDiffScalar<VectorXd>).
+template <typename S>
+Eigen::Matrix<S, Eigen::Dynamic, 1> ReducedDerivative(const ReducedModel& rm,
+                                                      const Eigen::Matrix<S, Eigen::Dynamic, 1>& x_reduced,
+                                                      const Eigen::Matrix<S, Eigen::Dynamic, 1>& tau_reduced);
+inline VecX ReducedDerivative(const ReducedModel& rm, const VecX& x_reduced, const VecX& tau_reduced) {
+  return ReducedDerivative<double>(rm, x_reduced, tau_reduced);
+}
 
 }  // namespace rovbench
