@@ -33,6 +33,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
+pkg_check_modules(DLIB REQUIRED IMPORTED_TARGET dlib-1)
 
 # Model, simulation and analysis: no file formats, no plotting.
 add_library(rovbench_core
@@ -49,12 +50,16 @@ add_library(rovbench_core
   src/analysis/interaction.cc
   src/analysis/time_response.cc
   src/analysis/report.cc
+  src/control/allocation.cc
+  src/control/controllers.cc
+  src/control/metrics.cc
+  src/sim/closed_loop.cc
 )
 add_library(rovbench::core ALIAS rovbench_core)
 target_include_directories(rovbench_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 find_library(SLICOT_LIBRARY slicot REQUIRED)
 find_package(LAPACK REQUIRED)
-target_link_libraries(rovbench_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt PRIVATE ${SLICOT_LIBRARY} LAPACK::LAPACK gfortran)
+target_link_libraries(rovbench_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt PRIVATE ${SLICOT_LIBRARY} LAPACK::LAPACK gfortran PkgConfig::DLIB)
 
 # File formats and plots.
 add_library(rovbench_io
@@ -76,6 +81,8 @@ add_executable(rovbench
   apps/rovbench/cmd_simulate.cc
   apps/rovbench/cmd_vehicle.cc
   apps/rovbench/cmd_analyze.cc
+  apps/rovbench/cmd_control.cc
+  apps/rovbench/cli_util.cc
 )
 target_link_libraries(rovbench PRIVATE rovbench::io CLI11::CLI11)
 

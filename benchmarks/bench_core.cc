@@ -2,6 +2,8 @@
 // figures are in docs/performance.md.
 #include <benchmark/benchmark.h>
 
+#include "rovbench/control/controllers.h"
+#include "rovbench/sim/closed_loop.h"
 #include "rovbench/sim/simulator.h"
 
 namespace rovbench {
@@ -96,6 +98,50 @@ BENCHMARK(BM_OpenLoop300s_Dopri5_FreshResult)->Unit(benchmark::kMillisecond);
 
 void BM_OpenLoop300s_Rk4(benchmark::State& st) { RunOpenLoop(st, SolverKind::Rk4); }
 BENCHMARK(BM_OpenLoop300s_Rk4)->Unit(benchmark::kMillisecond);
+
+// One controller update at a moving state (allocation not included).
+void BM_ControllerUpdate(benchmark::State& st, const std::string& name) {
+  const auto c = MakeController(name, Bench());
+  Reference ref;
+  ref.eta(0) = ref.eta(1) = 2.0;
+  Vec12 x = MovingState();
+  double t = 0.0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(x);
+    Vec6 tau = c->Update(t, 0.01, x, ref);
+    benchmark::DoNotOptimize(tau);
+    t += 0.01;
+  }
+}
+BENCHMARK_CAPTURE(BM_ControllerUpdate, pid - p, std::string("pid-p"));
+BENCHMARK_CAPTURE(BM_ControllerUpdate, pd - gravity, std::string("pd-gravity"));
+BENCHMARK_CAPTURE(BM_ControllerUpdate, backstepping, std::string("backstepping"));
+
+void BM_Allocate(benchmark::State& st, AllocationMethod m) {
+  const Allocator a(Bench(), m);
+  Vec6 tau;
+  tau << 200, -150, 120, 10, -20, 30;  // beyond the limits: the constrained solver works
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(tau);
+    AllocationResult r = a.Allocate(tau);
+    benchmark::DoNotOptimize(r.command_V.data());
+  }
+}
+BENCHMARK_CAPTURE(BM_Allocate, pseudoinverse, AllocationMethod::PseudoInverse);
+BENCHMARK_CAPTURE(BM_Allocate, constrained, AllocationMethod::Constrained);
+
+// The book's task with the tuned PID-P at 100 Hz for 300 s: 30,000 RK4 steps of 0.01 s.
+void BM_ClosedLoop300s_PidP(benchmark::State& st) {
+  const auto c = MakeController("pid-p", Bench());
+  const Allocator a(Bench(), AllocationMethod::PseudoInverse);
+  ClosedLoopScenario sc;
+  sc.setpoint.eta(0) = sc.setpoint.eta(1) = 2.0;
+  for (auto _ : st) {
+    ClosedLoopResult r = RunClosedLoop(Bench(), *c, a, sc);
+    benchmark::DoNotOptimize(r.states.data());
+  }
+}
+BENCHMARK(BM_ClosedLoop300s_PidP)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rovbench

@@ -16,6 +16,7 @@ PACKAGES=(
   libplplot-dev plplot-driver-cairo   # PNG plots
   libgtest-dev libgmock-dev           # unit tests
   libbenchmark-dev     # make bench
+  libdlib-dev          # box-constrained QP of the thrust allocation
 )
 
 missing=()

@@ -28,6 +28,10 @@ rovbench_test(test_analysis
   analysis/frequency_test.cc
   analysis/interaction_test.cc
 )
+rovbench_test(test_control
+  control/allocation_test.cc
+  control/controllers_test.cc
+)
 rovbench_test(test_io
   io/vehicle_yaml_test.cc
   io/scenario_yaml_test.cc

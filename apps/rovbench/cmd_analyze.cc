@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_util.h"
 #include "commands.h"
 #include "rovbench/analysis/linearize.h"
 #include "rovbench/analysis/report.h"
@@ -30,77 +31,17 @@ namespace rovbench::cli {
 namespace {
 
 struct AnalyzeFlags {
-  std::string vehicle, model = "full", method = "book", plane, operating_point, inputs, format = "text", plots, out;
+  std::string vehicle, model = "full", method = "book", plane, operating_point, inputs, format = "text",
+                       plots, out;
   std::string frequency_grid = "-5,2,100", step_inputs;
   int book_states = 6;
   double scaling_frequency = 0.38;
   double duration = 300.0;
 };
 
-std::vector<double> Numbers(const std::string& text, const char* flag) {
-  std::vector<double> out;
-  std::size_t pos = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', pos);
-    const std::string item = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v)) {
-      throw InputError(fmt::format("{}: '{}' is not a finite number", flag, item));
-    }
-    out.push_back(v);
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
-  return out;
-}
-
-// "u=0.001,w=0.05,psi=1.5708" -> the full 12-state vector; unnamed states are zero.
-Vec12 ParseOperatingPoint(const std::string& text, std::set<std::string>* named) {
-  Vec12 x = Vec12::Zero();
-  if (text.empty()) return x;
-  std::size_t pos = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', pos);
-    const std::string item = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-    const std::size_t eq = item.find('=');
-    if (eq == std::string::npos) {
-      throw InputError(fmt::format("--operating-point: '{}' is not name=value (names: x, y, z, phi, theta, psi, u, v, w, "
-                                   "p, q, r)",
-                                   item));
-    }
-    const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
-    int index = -1;
-    for (int i = 0; i < 12; ++i) {
-      if (name == kStateNames[i]) index = i;
-    }
-    if (index < 0) {
-      throw InputError(fmt::format("--operating-point: unknown state '{}' (names: x, y, z, phi, theta, psi, u, v, w, p, q, "
-                                   "r)",
-                                   name));
-    }
-    if (!named->insert(name).second) throw InputError(fmt::format("--operating-point: '{}' given twice", name));
-    char* end = nullptr;
-    const double v = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0' || !std::isfinite(v)) {
-      throw InputError(fmt::format("--operating-point: {}: '{}' is not a finite number", name, value));
-    }
-    x(index) = v;
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
-  return x;
-}
-
-VecX ToVec(const std::vector<double>& v) { return Eigen::Map<const VecX>(v.data(), static_cast<Eigen::Index>(v.size())); }
-
 VecX ParseCommands(const std::string& text, int n, const char* flag) {
   if (text.empty()) return VecX::Zero(n);
-  const std::vector<double> v = Numbers(text, flag);
-  if (static_cast<int>(v.size()) != n) {
-    throw InputError(fmt::format("{}: {} values given, the vehicle has {} thrusters", flag, v.size(), n));
-  }
-  return ToVec(v);
+  return ParseVector(text, flag, n, "one command per thruster");
 }
 
 // What the linear model predicts for the full state, for the step-response plot.
@@ -113,12 +54,13 @@ struct Prediction {
 
 std::string Describe(const AnalyzeFlags& f, const Vehicle& v) {
   if (f.method == "book") {
-    return fmt::format("{}: the book's frozen-coefficient {}-state model ({} plane, {}), operating point [{}]", v.name,
-                       f.book_states, f.plane.empty() ? "vertical" : f.plane,
-                       f.book_states == 6 ? "Eqs. 4.1-4.2" : "Eqs. 1.96-1.103", f.operating_point);
+    return fmt::format(
+        "{}: the book's frozen-coefficient {}-state model ({} plane, {}), operating point [{}]", v.name,
+        f.book_states, f.plane.empty() ? "vertical" : f.plane,
+        f.book_states == 6 ? "Eqs. 4.1-4.2" : "Eqs. 1.96-1.103", f.operating_point);
   }
-  return fmt::format("{}: exact linearisation of the {} model about [{}], inputs [{}] V (saturation ignored)", v.name,
-                     f.model, f.operating_point, f.inputs.empty() ? "0" : f.inputs);
+  return fmt::format("{}: exact linearisation of the {} model about [{}], inputs [{}] V (saturation ignored)",
+                     v.name, f.model, f.operating_point, f.inputs.empty() ? "0" : f.inputs);
 }
 
 int Run(const AnalyzeFlags& f) {
@@ -126,14 +68,15 @@ int Run(const AnalyzeFlags& f) {
   const Model model = MakeModel(vehicle, f.vehicle.empty() ? "built-in vehicle" : f.vehicle);
   const int n = vehicle.thruster_count();
   std::set<std::string> named;
-  const Vec12 x0 = ParseOperatingPoint(f.operating_point, &named);
+  const Vec12 x0 = ParseNamedStates(f.operating_point, "--operating-point", &named);
   const VecX u0 = ParseCommands(f.inputs, n, "--inputs");
 
-  const std::vector<double> grid = Numbers(f.frequency_grid, "--frequency-grid");
-  if (grid.size() != 3) throw InputError("--frequency-grid: expected LO,HI,N (exponents of 10 and a point count)");
+  const std::vector<double> grid = ParseNumbers(f.frequency_grid, "--frequency-grid");
+  if (grid.size() != 3)
+    throw InputError("--frequency-grid: expected LO,HI,N (exponents of 10 and a point count)");
   if (grid[2] < 1 || grid[2] != std::floor(grid[2])) {
-    throw InputError(fmt::format("--frequency-grid: the point count {} must be a positive integer (the grid is empty)",
-                                 grid[2]));
+    throw InputError(fmt::format(
+        "--frequency-grid: the point count {} must be a positive integer (the grid is empty)", grid[2]));
   }
   if (!(grid[1] > grid[0]) && grid[2] > 1) {
     throw InputError(fmt::format("--frequency-grid: 10^{} to 10^{} is not increasing", grid[0], grid[1]));
@@ -142,7 +85,8 @@ int Run(const AnalyzeFlags& f) {
   options.dominance_grid = Logspace(grid[0], grid[1], static_cast<int>(grid[2]));
   ValidateFrequencyGrid(options.dominance_grid, "--frequency-grid");
   if (!(f.scaling_frequency > 0.0) || !std::isfinite(f.scaling_frequency)) {
-    throw InputError(fmt::format("--scaling-frequency: {} must be a positive frequency [rad/s]", f.scaling_frequency));
+    throw InputError(
+        fmt::format("--scaling-frequency: {} must be a positive frequency [rad/s]", f.scaling_frequency));
   }
   options.scaling_frequency_rad_s = f.scaling_frequency;
   if (!(f.duration > 0.0) || !std::isfinite(f.duration)) {
@@ -156,22 +100,27 @@ int Run(const AnalyzeFlags& f) {
   Prediction pred;
   if (f.method == "book") {
     if (f.model != "full") {
-      throw InputError(fmt::format("--model {}: the book's frozen models are of the full vehicle, with --plane choosing "
-                                   "Eq. 1.98 or 1.103; use --method exact for the {} model",
-                                   f.model, f.model));
+      throw InputError(
+          fmt::format("--model {}: the book's frozen models are of the full vehicle, with --plane choosing "
+                      "Eq. 1.98 or 1.103; use --method exact for the {} model",
+                      f.model, f.model));
     }
     for (const std::string& name : named) {
       if (name != "u" && name != "v" && name != "w" && name != "r" && name != "psi") {
-        throw InputError(fmt::format("--operating-point: the book's frozen model takes u, v, w, r and psi, not '{}'", name));
+        throw InputError(fmt::format(
+            "--operating-point: the book's frozen model takes u, v, w, r and psi, not '{}'", name));
       }
     }
-    if (!f.inputs.empty()) throw InputError("--inputs: the book's frozen model does not depend on the inputs; use --step-inputs");
+    if (!f.inputs.empty())
+      throw InputError("--inputs: the book's frozen model does not depend on the inputs; use --step-inputs");
     const BookPlane plane = f.plane == "horizontal" ? BookPlane::Horizontal : BookPlane::Vertical;
     if (f.plane == "vertical" && (named.count("v") || named.count("r"))) {
-      throw InputError("--operating-point: the vertical-plane model (Eq. 1.98) has no v or r; use --plane horizontal");
+      throw InputError(
+          "--operating-point: the vertical-plane model (Eq. 1.98) has no v or r; use --plane horizontal");
     }
     if (f.plane == "horizontal" && named.count("w")) {
-      throw InputError("--operating-point: the horizontal-plane model (Eq. 1.103) has no w; use --plane vertical");
+      throw InputError(
+          "--operating-point: the horizontal-plane model (Eq. 1.103) has no w; use --plane vertical");
     }
     const BookOperatingPoint op{x0(6), x0(7), x0(8), x0(11), x0(5)};
     if (f.book_states == 6) {
@@ -188,7 +137,8 @@ int Run(const AnalyzeFlags& f) {
     pred.affine = VecX::Zero(pred.ss.state_count());
     pred.u0 = VecX::Zero(n);
   } else {
-    if (!f.plane.empty()) throw InputError("--plane: applies to --method book only (the exact model has every plane)");
+    if (!f.plane.empty())
+      throw InputError("--plane: applies to --method book only (the exact model has every plane)");
     if (f.model == "full") {
       pred.ss = LinearizeFull(model, x0, u0);
       for (int i = 0; i < 12; ++i) pred.full_index.push_back(i);
@@ -197,8 +147,8 @@ int Run(const AnalyzeFlags& f) {
       const ReducedModel rm = MakeReducedModel(model, ParsePlane(f.model));
       for (const std::string& name : named) {
         if (std::find(rm.state_names.begin(), rm.state_names.end(), name) == rm.state_names.end()) {
-          throw InputError(fmt::format("--operating-point: '{}' is not a state of the {} model ({})", name, rm.name,
-                                       fmt::join(rm.state_names, ", ")));
+          throw InputError(fmt::format("--operating-point: '{}' is not a state of the {} model ({})", name,
+                                       rm.name, fmt::join(rm.state_names, ", ")));
         }
       }
       const VecX xr = RestrictState(rm, x0);
@@ -219,8 +169,9 @@ int Run(const AnalyzeFlags& f) {
     std::vector<std::string> written;
     if (a.square) {
       const std::vector<MatXc> g = FrequencyResponse(pred.ss, options.dominance_grid);
-      PlotNyquistArray(g, options.dominance_grid, Gershgorin(g, options.dominance_grid), pred.ss.outputs, pred.ss.inputs,
-                       dir + "/nyquist_array.png", vehicle.name + ": direct Nyquist array with Gershgorin discs");
+      PlotNyquistArray(g, options.dominance_grid, Gershgorin(g, options.dominance_grid), pred.ss.outputs,
+                       pred.ss.inputs, dir + "/nyquist_array.png",
+                       vehicle.name + ": direct Nyquist array with Gershgorin discs");
       written.push_back(dir + "/nyquist_array.png");
       // A rank-deficient G (fewer independent thrust directions than outputs) has zero singular
       // values and an infinite condition number: nothing a log axis can show.
@@ -249,22 +200,25 @@ int Run(const AnalyzeFlags& f) {
         full.row(pred.full_index[i]) = lin.row(static_cast<Eigen::Index>(i));
         if (pred.deviation) full.row(pred.full_index[i]).array() += x0(pred.full_index[i]);
       }
-      PlotLinearVsNonlinear(nl, full, dir + "/step_response.png",
-                            fmt::format("{}: step to [{}] V, linear (dashed) and nonlinear (solid)", vehicle.name,
-                                        fmt::format("{:g}", fmt::join(step.data(), step.data() + step.size(), ", "))));
+      PlotLinearVsNonlinear(
+          nl, full, dir + "/step_response.png",
+          fmt::format("{}: step to [{}] V, linear (dashed) and nonlinear (solid)", vehicle.name,
+                      fmt::format("{:g}", fmt::join(step.data(), step.data() + step.size(), ", "))));
       written.push_back(dir + "/step_response.png");
     }
     for (const auto& w : written) a.notes.push_back("wrote " + w);
   }
-  const std::string report =
-      f.format == "json" ? ReportJson(a) : f.format == "markdown" ? ReportMarkdown(a) : ReportText(a);
+  const std::string report = f.format == "json"       ? ReportJson(a)
+                             : f.format == "markdown" ? ReportMarkdown(a)
+                                                      : ReportText(a);
 
   if (f.out.empty()) {
     fmt::print("{}", report);
   } else {
     WriteFileAtomically(f.out, [&](const std::string& tmp) {
       std::FILE* file = std::fopen(tmp.c_str(), "wb");
-      if (file == nullptr || std::fwrite(report.data(), 1, report.size(), file) != report.size() || std::fclose(file) != 0) {
+      if (file == nullptr || std::fwrite(report.data(), 1, report.size(), file) != report.size() ||
+          std::fclose(file) != 0) {
         throw InputError(fmt::format("{}: cannot write", f.out));
       }
     });
@@ -276,24 +230,33 @@ int Run(const AnalyzeFlags& f) {
 
 Action AddAnalyze(CLI::App& app) {
   auto f = std::make_shared<AnalyzeFlags>();
-  auto* an = app.add_subcommand("analyze", "Linearise and analyse: modes, zeros, ranks, interaction, scaling");
+  auto* an =
+      app.add_subcommand("analyze", "Linearise and analyse: modes, zeros, ranks, interaction, scaling");
   an->add_option("--vehicle", f->vehicle, "Vehicle file (YAML); default: the built-in benchmark ROV");
   an->add_option("--model", f->model, "full (default), horizontal, vertical or station-keeping")
       ->check(CLI::IsMember({"full", "horizontal", "vertical", "station-keeping"}));
-  an->add_option("--method", f->method, "book (frozen coefficients, Eqs. 1.96-1.103, 4.2; default) or exact (Jacobian)")
+  an->add_option("--method", f->method,
+                 "book (frozen coefficients, Eqs. 1.96-1.103, 4.2; default) or exact (Jacobian)")
       ->check(CLI::IsMember({"book", "exact"}));
   an->add_option("--plane", f->plane, "book method: vertical (Eq. 1.98, default) or horizontal (Eq. 1.103)")
       ->check(CLI::IsMember({"vertical", "horizontal"}));
-  an->add_option("--book-states", f->book_states, "book method: 6 (velocity model, Eq. 4.2; default) or 12 (Eq. 1.102)")
+  an->add_option("--book-states", f->book_states,
+                 "book method: 6 (velocity model, Eq. 4.2; default) or 12 (Eq. 1.102)")
       ->check(CLI::IsMember({6, 12}));
   an->add_option("--operating-point", f->operating_point,
                  "name=value,... over x,y,z,phi,theta,psi,u,v,w,p,q,r [m, rad, m/s, rad/s]; unnamed are 0");
-  an->add_option("--inputs", f->inputs, "exact method: thruster commands u1,...,un of the operating point [V]");
-  an->add_option("--format", f->format, "text (default), json or markdown")->check(CLI::IsMember({"text", "json", "markdown"}));
-  an->add_option("--plots", f->plots, "Directory for nyquist_array.png, singular_values.png, step_response.png");
-  an->add_option("--frequency-grid", f->frequency_grid, "LO,HI,N: N log-spaced points 10^LO..10^HI rad/s (-5,2,100)");
-  an->add_option("--scaling-frequency", f->scaling_frequency, "Design-scaling frequency [rad/s] (0.38, Sect. 4.6.1)");
-  an->add_option("--step-inputs", f->step_inputs, "Commands [V] of the step-response plot (default: --inputs)");
+  an->add_option("--inputs", f->inputs,
+                 "exact method: thruster commands u1,...,un of the operating point [V]");
+  an->add_option("--format", f->format, "text (default), json or markdown")
+      ->check(CLI::IsMember({"text", "json", "markdown"}));
+  an->add_option("--plots", f->plots,
+                 "Directory for nyquist_array.png, singular_values.png, step_response.png");
+  an->add_option("--frequency-grid", f->frequency_grid,
+                 "LO,HI,N: N log-spaced points 10^LO..10^HI rad/s (-5,2,100)");
+  an->add_option("--scaling-frequency", f->scaling_frequency,
+                 "Design-scaling frequency [rad/s] (0.38, Sect. 4.6.1)");
+  an->add_option("--step-inputs", f->step_inputs,
+                 "Commands [V] of the step-response plot (default: --inputs)");
   an->add_option("--duration", f->duration, "Length of the step-response plot [s] (300)");
   an->add_option("--out", f->out, "Write the report to this file instead of standard output");
   return [f]() { return Run(*f); };

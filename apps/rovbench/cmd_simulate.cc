@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_util.h"
 #include "commands.h"
 #include "rovbench/io/plot.h"
 #include "rovbench/io/results.h"
@@ -29,29 +30,6 @@ struct SimulateFlags {
   bool quiet = false;
 };
 
-// Comma-separated numbers; CLI11's own conversion would not say which entry is wrong.
-std::vector<double> ParseList(const std::string& text, const char* flag) {
-  std::vector<double> out;
-  std::size_t pos = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', pos);
-    std::string item = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.front()))) item.erase(0, 1);
-    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.back()))) item.pop_back();
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
-      throw InputError(fmt::format("{}: '{}' is not a finite number (entry {} of '{}')", flag, item,
-                                   out.size() + 1, text));
-    }
-    out.push_back(v);
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
-  return out;
-}
-
 VecX ToVec(const std::vector<double>& v) {
   return Eigen::Map<const VecX>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
@@ -63,7 +41,7 @@ int Run(const SimulateFlags& f) {
 
   Scenario sc = f.scenario.empty() ? Scenario{} : LoadScenario(f.scenario, n);
   if (!f.voltages.empty()) {
-    const std::vector<double> v = ParseList(f.voltages, "--voltages");
+    const std::vector<double> v = ParseNumbers(f.voltages, "--voltages");
     if (static_cast<int>(v.size()) != n) {
       throw InputError(fmt::format("--voltages: {} values given, the vehicle '{}' has {} thrusters", v.size(),
                                    vehicle.name, n));
@@ -72,7 +50,7 @@ int Run(const SimulateFlags& f) {
   }
   if (sc.inputs.times_s.empty()) sc.inputs = InputSchedule::Constant(VecX::Zero(n));
   if (!f.initial.empty()) {
-    const std::vector<double> x0 = ParseList(f.initial, "--initial");
+    const std::vector<double> x0 = ParseNumbers(f.initial, "--initial");
     if (x0.size() != 12) {
       throw InputError(
           fmt::format("--initial: expected 12 values x,y,z,phi,theta,psi,u,v,w,p,q,r, got {}", x0.size()));

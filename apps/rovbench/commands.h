@@ -12,5 +12,6 @@ using Action = std::function<int()>;
 Action AddSimulate(CLI::App& app);
 Action AddVehicle(CLI::App& app);
 Action AddAnalyze(CLI::App& app);
+Action AddControl(CLI::App& app);
 
 }  // namespace rovbench::cli

@@ -1,7 +1,7 @@
 #include "rovbench/analysis/linearize.h"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "rovbench/model/errors.h"

@@ -1,7 +1,7 @@
 #include "rovbench/analysis/report.h"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 
 #include "rovbench/model/errors.h"
 
@@ -22,10 +22,11 @@ LinearAnalysis AnalyzeLinearModel(const StateSpace& ss, const std::string& descr
   a.minimal_order = MinimalRealization(ss).state_count();
   a.transfer_function = ToTransferFunction(ss);
   if (!std::isfinite(a.condition_number) || a.condition_number > 1e15) {
-    a.notes.push_back(fmt::format(
-        "A is singular to working precision: its condition number ({:.3g}) is rounding noise, infinite in exact "
-        "arithmetic (an eigenvalue at 0: no damping in some degree of freedom)",
-        a.condition_number));
+    a.notes.push_back(
+        fmt::format("A is singular to working precision: its condition number ({:.3g}) is rounding noise, "
+                    "infinite in exact "
+                    "arithmetic (an eigenvalue at 0: no damping in some degree of freedom)",
+                    a.condition_number));
   }
   a.square = ss.output_count() == ss.input_count() && ss.sample_time_s == 0.0 && ss.input_count() > 0;
   if (a.square) {

@@ -10,8 +10,9 @@ namespace rovbench {
 MatX LinearStateResponse(const StateSpace& ss, const VecX& x0, const VecX& u, const VecX& c, const VecX& t) {
   const auto n = ss.A.rows();
   if (x0.size() != n || u.size() != ss.B.cols() || c.size() != n) {
-    throw InputError(fmt::format("linear response: sizes x0 {}, u {}, c {} for a model with {} states and {} inputs",
-                                 x0.size(), u.size(), c.size(), n, ss.B.cols()));
+    throw InputError(
+        fmt::format("linear response: sizes x0 {}, u {}, c {} for a model with {} states and {} inputs",
+                    x0.size(), u.size(), c.size(), n, ss.B.cols()));
   }
   MatX out(n, t.size());
   if (t.size() == 0) return out;
@@ -26,7 +27,8 @@ MatX LinearStateResponse(const StateSpace& ss, const VecX& x0, const VecX& u, co
   double now = 0.0;
   for (Eigen::Index k = 0; k < t.size(); ++k) {
     const double h = t(k) - now;
-    if (h < 0.0) throw InputError(fmt::format("linear response: times must increase (t = {} after {})", t(k), now));
+    if (h < 0.0)
+      throw InputError(fmt::format("linear response: times must increase (t = {} after {})", t(k), now));
     if (h > 0.0) {
       if (std::abs(h - last_h) > 1e-12 * std::max(1.0, h)) {
         phi = (aug * h).exp();

@@ -1,7 +1,7 @@
 #include "rovbench/io/analysis_report.h"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace rovbench {
@@ -48,7 +48,8 @@ std::string Complex(std::complex<double> z) {
   return fmt::format("{:.6g} {} {:.6g}i", z.real(), z.imag() < 0 ? "-" : "+", std::abs(z.imag()));
 }
 
-std::string Matrix(const MatX& m, const std::vector<std::string>& rows, const std::vector<std::string>& cols) {
+std::string Matrix(const MatX& m, const std::vector<std::string>& rows,
+                   const std::vector<std::string>& cols) {
   std::string s = fmt::format("{:>8}", "");
   for (const auto& c : cols) s += fmt::format(" {:>11}", c);
   s += "\n";
@@ -69,7 +70,8 @@ std::string Join(const std::vector<std::string>& v) {
 std::string Pairing(const Scaling& sc, const LinearAnalysis& a) {
   std::string s;
   for (std::size_t i = 0; i < sc.pairing.size(); ++i) {
-    s += fmt::format("{}{}<-{}", i ? ", " : "", a.model.outputs[i], a.model.inputs[static_cast<std::size_t>(sc.pairing[i])]);
+    s += fmt::format("{}{}<-{}", i ? ", " : "", a.model.outputs[i],
+                     a.model.inputs[static_cast<std::size_t>(sc.pairing[i])]);
   }
   return s;
 }
@@ -147,27 +149,30 @@ std::string ReportJson(const LinearAnalysis& a) {
 std::string ReportText(const LinearAnalysis& a) {
   const StateSpace& m = a.model;
   std::string s = fmt::format("{}\n", a.description);
-  s += fmt::format("states  ({}): {}\ninputs  ({}): {}\noutputs ({}): {}\n\n", m.state_count(), Join(m.states),
-                   m.input_count(), Join(m.inputs), m.output_count(), Join(m.outputs));
+  s += fmt::format("states  ({}): {}\ninputs  ({}): {}\noutputs ({}): {}\n\n", m.state_count(),
+                   Join(m.states), m.input_count(), Join(m.inputs), m.output_count(), Join(m.outputs));
   s += "A =\n" + Matrix(m.A, m.states, m.states) + "\nB =\n" + Matrix(m.B, m.states, m.inputs) + "\n";
   s += "Eigenvalues (natural frequency [rad/s], damping ratio, time constant [s]):\n";
   for (const Mode& md : a.modes.modes) {
-    s += fmt::format("  {:>26}   wn {:.4g}   zeta {:.4g}   tau {}\n", Complex(md.eigenvalue), md.natural_frequency_rad_s,
-                     md.damping_ratio, std::isfinite(md.time_constant_s) ? fmt::format("{:.4g}", md.time_constant_s) : "inf");
+    s += fmt::format("  {:>26}   wn {:.4g}   zeta {:.4g}   tau {}\n", Complex(md.eigenvalue),
+                     md.natural_frequency_rad_s, md.damping_ratio,
+                     std::isfinite(md.time_constant_s) ? fmt::format("{:.4g}", md.time_constant_s) : "inf");
   }
   s += fmt::format("Stability: {}\n\n", a.modes.verdict);
   s += "Transmission zeros: ";
   if (a.transmission_zeros.empty()) s += "none";
-  for (std::size_t i = 0; i < a.transmission_zeros.size(); ++i) s += (i ? ", " : "") + Complex(a.transmission_zeros[i]);
+  for (std::size_t i = 0; i < a.transmission_zeros.size(); ++i)
+    s += (i ? ", " : "") + Complex(a.transmission_zeros[i]);
   s += "\n";
-  s += fmt::format("Controllability rank {} of {}, observability rank {} of {} (SVD, relative tolerance {:g})\n",
-                   a.controllability.rank, a.controllability.full, a.observability.rank, a.observability.full,
-                   a.controllability.tolerance);
+  s += fmt::format(
+      "Controllability rank {} of {}, observability rank {} of {} (SVD, relative tolerance {:g})\n",
+      a.controllability.rank, a.controllability.full, a.observability.rank, a.observability.full,
+      a.controllability.tolerance);
   int bad = 0;
   for (const PbhResult& p : a.pbh) {
     if (!p.controllable || !p.observable) {
-      s += fmt::format("  PBH: eigenvalue {} is {}{}\n", Complex(p.eigenvalue), p.controllable ? "" : "uncontrollable ",
-                       p.observable ? "" : "unobservable");
+      s += fmt::format("  PBH: eigenvalue {} is {}{}\n", Complex(p.eigenvalue),
+                       p.controllable ? "" : "uncontrollable ", p.observable ? "" : "unobservable");
       ++bad;
     }
   }
@@ -177,20 +182,23 @@ std::string ReportText(const LinearAnalysis& a) {
   s += fmt::format("Minimal realisation: order {} of {}\n", a.minimal_order, m.state_count());
   if (a.square) {
     if (a.dominance_available) {
-      s += fmt::format("\nInteraction over {:.3g}-{:.3g} rad/s ({} points): row dominance 2-norm {:.4g}, column {:.4g}\n",
-                       a.dominance.w_rad_s(0), a.dominance.w_rad_s(a.dominance.w_rad_s.size() - 1),
-                       a.dominance.w_rad_s.size(), a.dominance.row_norm, a.dominance.col_norm);
+      s += fmt::format(
+          "\nInteraction over {:.3g}-{:.3g} rad/s ({} points): row dominance 2-norm {:.4g}, column {:.4g}\n",
+          a.dominance.w_rad_s(0), a.dominance.w_rad_s(a.dominance.w_rad_s.size() - 1),
+          a.dominance.w_rad_s.size(), a.dominance.row_norm, a.dominance.col_norm);
     }
     s += fmt::format("Condition number of G(jw) peaks at {:.4g} rad/s: {:.4g}\n", a.sigma_peak_w_rad_s,
                      a.sigma_peak_condition);
     for (const Scaling& sc : a.scalings) {
-      s += fmt::format("Scaling {} at {:g} rad/s: measure {:.4g} -> {:.4g}; max row ratio {:.4g} -> {:.4g}; max column "
-                       "ratio {:.4g} -> {:.4g}\n",
-                       ScalingName(sc.method), sc.w_rad_s, sc.measure_before, sc.measure_after, sc.row_dominance_before,
-                       sc.row_dominance_after, sc.col_dominance_before, sc.col_dominance_after);
-      s += fmt::format("  pairing {}\n  pre  {}\n  post {}\n", Pairing(sc, a),
-                       fmt::format("{:.4g}", fmt::join(sc.pre.data(), sc.pre.data() + sc.pre.size(), " ")),
-                       fmt::format("{:.4g}", fmt::join(sc.post.data(), sc.post.data() + sc.post.size(), " ")));
+      s += fmt::format(
+          "Scaling {} at {:g} rad/s: measure {:.4g} -> {:.4g}; max row ratio {:.4g} -> {:.4g}; max column "
+          "ratio {:.4g} -> {:.4g}\n",
+          ScalingName(sc.method), sc.w_rad_s, sc.measure_before, sc.measure_after, sc.row_dominance_before,
+          sc.row_dominance_after, sc.col_dominance_before, sc.col_dominance_after);
+      s +=
+          fmt::format("  pairing {}\n  pre  {}\n  post {}\n", Pairing(sc, a),
+                      fmt::format("{:.4g}", fmt::join(sc.pre.data(), sc.pre.data() + sc.pre.size(), " ")),
+                      fmt::format("{:.4g}", fmt::join(sc.post.data(), sc.post.data() + sc.post.size(), " ")));
     }
   }
   for (const auto& n : a.notes) s += "Note: " + n + "\n";
@@ -214,9 +222,11 @@ std::string ReportMarkdown(const LinearAnalysis& a) {
     return t;
   };
   s += "## A\n\n" + table(m.A, m.states, m.states) + "\n## B\n\n" + table(m.B, m.states, m.inputs) + "\n";
-  s += "## Modes\n\n| eigenvalue | natural frequency [rad/s] | damping ratio | time constant [s] |\n|---|---|---|---|\n";
+  s += "## Modes\n\n| eigenvalue | natural frequency [rad/s] | damping ratio | time constant [s] "
+       "|\n|---|---|---|---|\n";
   for (const Mode& md : a.modes.modes) {
-    s += fmt::format("| {} | {:.4g} | {:.4g} | {} |\n", Complex(md.eigenvalue), md.natural_frequency_rad_s, md.damping_ratio,
+    s += fmt::format("| {} | {:.4g} | {:.4g} | {} |\n", Complex(md.eigenvalue), md.natural_frequency_rad_s,
+                     md.damping_ratio,
                      std::isfinite(md.time_constant_s) ? fmt::format("{:.4g}", md.time_constant_s) : "inf");
   }
   s += fmt::format("\n**Stability:** {}\n\n## Structure\n\n", a.modes.verdict);
@@ -232,17 +242,19 @@ std::string ReportMarkdown(const LinearAnalysis& a) {
   if (a.square) {
     s += "\n## Interaction\n\n";
     if (a.dominance_available) {
-      s += fmt::format("- row dominance 2-norm {:.4g}, column dominance 2-norm {:.4g}\n", a.dominance.row_norm,
-                       a.dominance.col_norm);
+      s += fmt::format("- row dominance 2-norm {:.4g}, column dominance 2-norm {:.4g}\n",
+                       a.dominance.row_norm, a.dominance.col_norm);
     }
     s += fmt::format("- condition number of G(jw) peaks at {:.4g} rad/s ({:.4g})\n\n", a.sigma_peak_w_rad_s,
                      a.sigma_peak_condition);
-    s += "| scaling | measure before | after | max row ratio before | after | max column ratio before | after | pairing |\n";
+    s += "| scaling | measure before | after | max row ratio before | after | max column ratio before | "
+         "after | pairing |\n";
     s += "|---|---|---|---|---|---|---|---|\n";
     for (const Scaling& sc : a.scalings) {
-      s += fmt::format("| {} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {} |\n", ScalingName(sc.method),
-                       sc.measure_before, sc.measure_after, sc.row_dominance_before, sc.row_dominance_after,
-                       sc.col_dominance_before, sc.col_dominance_after, Pairing(sc, a));
+      s += fmt::format("| {} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {} |\n",
+                       ScalingName(sc.method), sc.measure_before, sc.measure_after, sc.row_dominance_before,
+                       sc.row_dominance_after, sc.col_dominance_before, sc.col_dominance_after,
+                       Pairing(sc, a));
     }
   }
   if (!a.notes.empty()) {

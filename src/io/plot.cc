@@ -134,10 +134,10 @@ void DrawPanel(plstream& pls, const Panel& panel, const std::vector<PLFLT>& t, c
   pls.width(1.0);
 }
 
-// `linear` (12 x N or empty): a linear model's prediction of each state, NaN rows where the
-// linear model has no such state.
-void Render(const SimulationResult& r, const MatX& linear, const std::string& file,
-            const std::string& title) {
+// `linear` (12 x N or empty): a second signal of each state drawn dashed (a linear model's
+// prediction, a reference), NaN rows where it has no such state.
+void Render(const SimulationResult& r, const MatX& linear, const std::string& file, const std::string& title,
+            const std::string& solid_label = "", const std::string& dashed_label = "") {
   plstream pls;
   pls.sdev("pngcairo");
   pls.sfnam(file.c_str());
@@ -184,9 +184,9 @@ void Render(const SimulationResult& r, const MatX& linear, const std::string& fi
   pls.ptex(0.5, kTopNu + 0.042, 1.0, 0.0, 0.5, "Body-fixed velocities #gn = [u v w p q r]");
   if (linear.size() > 0) {
     pls.col0(kData);
-    pls.ptex(0.14, kTopEta + 0.03, 1.0, 0.0, 0.5, "solid: nonlinear model");
+    pls.ptex(0.14, kTopEta + 0.03, 1.0, 0.0, 0.5, solid_label.c_str());
     pls.col0(kLinear);
-    pls.ptex(0.86, kTopEta + 0.03, 1.0, 0.0, 0.5, "dashed: linear model");
+    pls.ptex(0.86, kTopEta + 0.03, 1.0, 0.0, 0.5, dashed_label.c_str());
   }
   // The plstream destructor (plend1) finishes the page and closes the file.
 }
@@ -201,18 +201,25 @@ void PlotOpenLoop(const SimulationResult& r, const std::string& png_path, const 
 
 void PlotLinearVsNonlinear(const SimulationResult& nonlinear, const MatX& linear, const std::string& png_path,
                            const std::string& title) {
+  PlotWithOverlay(nonlinear, linear, "solid: nonlinear model", "dashed: linear model", png_path, title);
+}
+
+void PlotWithOverlay(const SimulationResult& nonlinear, const MatX& linear, const std::string& solid_label,
+                     const std::string& dashed_label, const std::string& png_path, const std::string& title) {
   CheckPlottable(nonlinear, png_path);
   if (linear.rows() != 12 || linear.cols() != nonlinear.t.size()) {
-    throw RunError(fmt::format("{}: the linear prediction is {}x{}, expected 12x{}", png_path, linear.rows(),
+    throw RunError(fmt::format("{}: the overlay is {}x{}, expected 12x{}", png_path, linear.rows(),
                                linear.cols(), nonlinear.t.size()));
   }
   for (Eigen::Index i = 0; i < 12; ++i) {
     // A row is either absent (all NaN) or complete: a NaN inside a row is a broken prediction.
     if (std::isfinite(linear(i, 0)) && !linear.row(i).allFinite()) {
-      throw RunError(fmt::format("{}: the linear prediction of {} is not finite", png_path, kStateNames[i]));
+      throw RunError(fmt::format("{}: the overlay of {} is not finite", png_path, kStateNames[i]));
     }
   }
-  WriteFileAtomically(png_path, [&](const std::string& tmp) { Render(nonlinear, linear, tmp, title); });
+  WriteFileAtomically(png_path, [&](const std::string& tmp) {
+    Render(nonlinear, linear, tmp, title, solid_label, dashed_label);
+  });
 }
 
 }  // namespace rovbench

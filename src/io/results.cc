@@ -111,8 +111,15 @@ void WriteMatVariable(mat_t* mat, const char* name, MatX& data, const std::strin
 
 }  // namespace
 
-void WriteResultCsv(const SimulationResult& r, const std::string& path) {
+void WriteResultCsv(const SimulationResult& r, const std::string& path,
+                    const std::vector<std::string>& extra_names, const MatX& extra) {
   CheckWritable(r, path);
+  if (extra.rows() != static_cast<Eigen::Index>(extra_names.size()) ||
+      (!extra_names.empty() && extra.cols() != r.t.size())) {
+    throw RunError(fmt::format("{}: {} extra column names for a {}x{} block", path, extra_names.size(),
+                               extra.rows(), extra.cols()));
+  }
+  if (!extra.allFinite()) throw RunError(fmt::format("{}: an extra column holds a non-finite value", path));
   const int n_cmd = static_cast<int>(r.commands.rows());
   const int n_cols = 1 + kNumStates + n_cmd;
 
@@ -121,11 +128,14 @@ void WriteResultCsv(const SimulationResult& r, const std::string& path) {
     if (c > 0) buf.push_back(',');
     fmt::format_to(std::back_inserter(buf), "{}", ColumnName(c));
   }
+  for (const std::string& name : extra_names) fmt::format_to(std::back_inserter(buf), ",{}", name);
   buf.push_back('\n');
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
     fmt::format_to(std::back_inserter(buf), "{:.17g}", r.t(k));
     for (int i = 0; i < kNumStates; ++i) fmt::format_to(std::back_inserter(buf), ",{:.17g}", r.states(i, k));
     for (int j = 0; j < n_cmd; ++j) fmt::format_to(std::back_inserter(buf), ",{:.17g}", r.commands(j, k));
+    for (Eigen::Index e = 0; e < extra.rows(); ++e)
+      fmt::format_to(std::back_inserter(buf), ",{:.17g}", extra(e, k));
     buf.push_back('\n');
   }
 

@@ -249,6 +249,10 @@ double RestoringPotential(const Vehicle& v, const Vec6& eta) {
 ROVBENCH_INSTANTIATE(double)
 using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
 ROVBENCH_INSTANTIATE(AD)
+// Time derivatives along a trajectory (one direction, fixed size: no heap, and no GCC 12
+// -Warray-bounds false positive on one-element dynamic vectors) for the controllers.
+using AD1 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 1, 1>>;
+template Mat3T<AD1> RotationBodyToNed<AD1>(const Vec3T<AD1>&);
 #undef ROVBENCH_INSTANTIATE
 
 }  // namespace rovbench

@@ -119,7 +119,8 @@ TEST(Linearize, ExactDiffersFromFrozenAsModelNotesSay) {
   const StateSpace ss = LinearizeFull(Bench(), x0, VecX::Zero(6));
   const MatX forces_jac = -Bench().M * ss.A.bottomRightCorner(6, 6);  // dFc/dnu + dFd/dnu
   EXPECT_NEAR(forces_jac(3, 1), 3.6355, 0.5e-4);
-  EXPECT_NEAR(BookFrozenCoriolis(Bench(), BookPlane::Vertical, {0.001, 0, 0.05, 0, 0})(3, 1), 10.0572, 0.5e-4);
+  EXPECT_NEAR(BookFrozenCoriolis(Bench(), BookPlane::Vertical, {0.001, 0, 0.05, 0, 0})(3, 1), 10.0572,
+              0.5e-4);
   EXPECT_NEAR(forces_jac(2, 2), 5.682 + 2 * 273.8 * 0.05, 1e-9);
 }
 
@@ -135,7 +136,9 @@ TEST(Linearize, ReducedModelsMatchCentralDifferences) {
       ASSERT_EQ(ss.states, rm.state_names);
       const double h = 1e-6;
       MatX a(2 * k, 2 * k), b(2 * k, 6);
-      auto f = [&](const VecX& x, const VecX& u) { return ReducedDerivative(rm, x, VecX(rm.thrust_map * u)); };
+      auto f = [&](const VecX& x, const VecX& u) {
+        return ReducedDerivative(rm, x, VecX(rm.thrust_map * u));
+      };
       for (int j = 0; j < 2 * k; ++j) {
         VecX xp = x0, xm = x0;
         xp(j) += h;

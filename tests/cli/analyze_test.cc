@@ -39,7 +39,7 @@ TEST(AnalyzeCli, BookSection41FiguresInJson) {
   const CmdResult r = Analyze("--operating-point u=0.001,w=0.05,psi=1.57 --format json");
   ASSERT_EQ(r.status, 0) << r.all;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_NEAR(j["A"][3][1].get<double>(), -1.8933, 0.5e-4);   // Eq. 4.2
+  EXPECT_NEAR(j["A"][3][1].get<double>(), -1.8933, 0.5e-4);  // Eq. 4.2
   EXPECT_NEAR(j["A"][0][4].get<double>(), -0.1054, 0.5e-4);
   EXPECT_NEAR(j["B"][2][2].get<double>(), 0.0050, 0.5e-4);
   EXPECT_EQ(j["states"].size(), 6u);
@@ -55,7 +55,8 @@ TEST(AnalyzeCli, BookSection41FiguresInJson) {
   EXPECT_NEAR(j["condition_number_peak"]["w_rad_s"].get<double>(), 0.387, 0.02);
   EXPECT_EQ(j["scalings"].size(), 3u);
   for (const auto& s : j["scalings"]) {
-    EXPECT_LE(s["measure_after"].get<double>(), s["measure_before"].get<double>() * (1 + 1e-12)) << s["method"];
+    EXPECT_LE(s["measure_after"].get<double>(), s["measure_before"].get<double>() * (1 + 1e-12))
+        << s["method"];
   }
 }
 
@@ -63,8 +64,10 @@ TEST(AnalyzeCli, ExactReducedModelAndPlots) {
   const fs::path dir = fs::temp_directory_path() / "rovbench_analyze_plots";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const CmdResult r = Analyze("--method exact --model vertical --operating-point u=0.3,w=0.1 --inputs 0,0,2,2,10,10 "
-                              "--format json --plots " + dir.string() + " --duration 60");
+  const CmdResult r = Analyze(
+      "--method exact --model vertical --operating-point u=0.3,w=0.1 --inputs 0,0,2,2,10,10 "
+      "--format json --plots " +
+      dir.string() + " --duration 60");
   ASSERT_EQ(r.status, 0) << r.all;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["states"], nlohmann::json({"x", "z", "theta", "u", "w", "q"}));
@@ -85,8 +88,10 @@ TEST(AnalyzeCli, BookPlotsAndMarkdown) {
   const fs::path dir = fs::temp_directory_path() / "rovbench_analyze_book_plots";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const CmdResult r = Analyze("--operating-point u=0.001,w=0.05,psi=1.57 --format markdown --step-inputs 0,0,2,2,0,0 "
-                              "--plots " + dir.string());
+  const CmdResult r = Analyze(
+      "--operating-point u=0.001,w=0.05,psi=1.57 --format markdown --step-inputs 0,0,2,2,0,0 "
+      "--plots " +
+      dir.string());
   ASSERT_EQ(r.status, 0) << r.all;
   EXPECT_NE(r.out.find("| eigenvalue |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("perron-frobenius"), std::string::npos) << r.out;

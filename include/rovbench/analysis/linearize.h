@@ -41,7 +41,8 @@ StateSpace BookPlaneModel(const Model& model, BookPlane plane, const BookOperati
 /// Exact linearisation of the full model about (x0 = [eta; nu] (12), u0 commands [V] (n)) in
 /// still water or a current [m/s, NED]: states x y z phi theta psi u v w p q r, inputs u1..un,
 /// outputs the states (C = I, D = 0). InputError if x0 is at the Euler singularity or sizes differ.
-StateSpace LinearizeFull(const Model& model, const Vec12& x0, const VecX& u0, const Vec3& current_ned = Vec3::Zero());
+StateSpace LinearizeFull(const Model& model, const Vec12& x0, const VecX& u0,
+                         const Vec3& current_ned = Vec3::Zero());
 
 /// Exact linearisation of a reduced model (its own 2k states, the n thruster commands as inputs).
 StateSpace LinearizeReduced(const ReducedModel& rm, const VecX& x0, const VecX& u0);

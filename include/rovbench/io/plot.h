@@ -19,4 +19,9 @@ void PlotOpenLoop(const SimulationResult& r, const std::string& png_path, const 
 void PlotLinearVsNonlinear(const SimulationResult& nonlinear, const MatX& linear, const std::string& png_path,
                            const std::string& title);
 
+/// The same panels with another 12 x N signal (NaN rows absent) drawn dashed, labelled in the legend
+/// as `solid_label` and `dashed_label` (e.g. "closed loop" and "reference").
+void PlotWithOverlay(const SimulationResult& run, const MatX& overlay, const std::string& solid_label,
+                     const std::string& dashed_label, const std::string& png_path, const std::string& title);
+
 }  // namespace rovbench

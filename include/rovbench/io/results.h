@@ -7,12 +7,16 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "rovbench/sim/simulator.h"
 
 namespace rovbench {
 
-void WriteResultCsv(const SimulationResult& r, const std::string& path);
+/// `extra_names` / `extra` (one row per name, one column per sample) append further columns after
+/// the commands, e.g. the closed-loop reference x_d, ..., psi_d.
+void WriteResultCsv(const SimulationResult& r, const std::string& path,
+                    const std::vector<std::string>& extra_names = {}, const MatX& extra = MatX());
 void WriteResultMat(const SimulationResult& r, const std::string& path);
 /// Picks the format from the extension (.csv or .mat); anything else is an InputError.
 void WriteResult(const SimulationResult& r, const std::string& path);

@@ -62,7 +62,7 @@ template <typename S>
 Vec6T<S> Restoring(const Vehicle& v, const Vec6T<S>& eta);
 
 /// Rotation body -> NED, J1(eta2) = R_zyx(phi, theta, psi) of Eq. 1.25 (entry (2,3) corrected,
-/// erratum 2).
+/// erratum 2). Also instantiated for AutoDiffScalar<Matrix<double, 1, 1>> (time derivatives).
 template <typename S>
 Mat3T<S> RotationBodyToNed(const Vec3T<S>& euler);
 

@@ -1,0 +1,40 @@
+// The controller interface of the closed-loop harness (book Chapter 4). A controller sees the
+// measured state and the reference at its own sample instants and returns the body-frame wrench
+// it demands; the harness allocates it to thruster commands (Sect. 1.3), saturates them and holds
+// them until the next sample.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rovbench/model/dynamics.h"
+
+namespace rovbench {
+
+/// Desired motion in the earth frame: eta_d [m, rad] and its first two derivatives.
+struct Reference {
+  Vec6 eta = Vec6::Zero();
+  Vec6 eta_dot = Vec6::Zero();
+  Vec6 eta_ddot = Vec6::Zero();
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  /// The command-line name ("pid-p", "pd-gravity", "backstepping", ...).
+  virtual std::string name() const = 0;
+  /// Back to the state before the first update (integrators, filters, memories).
+  virtual void Reset() = 0;
+  /// The demanded body wrench tau [N, N m] at time t [s] for measured state x = [eta; nu] (12);
+  /// dt [s] is the time since the previous update (the sample period; 0 at the first).
+  virtual Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) = 0;
+  /// Called after allocation with the wrench the thrusters could not deliver, so that
+  /// integrating controllers can stop winding up. Default: ignored.
+  virtual void OnSaturation(const Vec6& /*unmet*/) {}
+};
+
+/// Earth-frame pose error eta_d - eta with the three angle errors wrapped to (-pi, pi].
+Vec6 PoseError(const Vec6& eta_d, const Vec6& eta);
+
+}  // namespace rovbench

@@ -1,0 +1,46 @@
+// The closed-loop harness (book Chapter 4): a controller sampled at its own period with zero-order
+// hold, thrust allocation and saturation between controller and plant, the plant integrated by
+// fixed-step RK4 between samples, with the core's current and disturbance and optional seeded
+// measurement noise.
+#pragma once
+
+#include <cstdint>
+
+#include "rovbench/control/allocation.h"
+#include "rovbench/control/controller.h"
+#include "rovbench/sim/scenario.h"
+
+namespace rovbench {
+
+struct ClosedLoopScenario {
+  double duration_s = 300.0;        ///< simulated time [s]
+  double control_period_s = 0.01;   ///< controller sample time [s] (100 Hz)
+  int plant_substeps = 1;           ///< RK4 steps of the plant per control period
+  Vec12 initial_state = Vec12::Zero();
+  Reference setpoint;               ///< constant reference (the book's task: x_d = y_d = 2 m)
+  Environment environment;          ///< current and disturbance, as in open loop
+  Vec12 noise_std = Vec12::Zero();  ///< measurement noise standard deviation per state
+  std::uint64_t noise_seed = 1;     ///< seed of the noise generator (std::mt19937_64)
+};
+
+/// One row per controller sample, t_k = k * control_period (k = 0..N-1).
+struct ClosedLoopResult {
+  VecX t;              ///< [s] (N)
+  MatX states;         ///< 12 x N, true (noise-free) state at t_k
+  MatX commands;       ///< n x N, saturated thruster commands held over [t_k, t_k+1) [V]
+  MatX reference;      ///< 6 x N, eta_d at t_k
+  MatX tau_demand;     ///< 6 x N, the controller's wrench [N, N m]
+  MatX tau_unmet;      ///< 6 x N, what the allocation could not deliver
+  long saturated_samples = 0;  ///< samples with a command on a limit
+  double wall_time_s = 0.0;
+
+  int samples() const { return static_cast<int>(t.size()); }
+};
+
+/// Runs the loop. Throws RunError naming the time when the controller returns a non-finite
+/// wrench (it never reaches the thrusters), the state becomes non-finite or the Euler kinematics
+/// are singular; InputError for an inconsistent scenario.
+ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const Allocator& allocator,
+                               const ClosedLoopScenario& scenario);
+
+}  // namespace rovbench

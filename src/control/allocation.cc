@@ -1,0 +1,299 @@
+#include "rovbench/control/allocation.h"
+
+#include <dlib/matrix.h>
+#include <dlib/optimization/optimization_solve_qp_using_smo.h>
+#include <fmt/format.h>
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "rovbench/model/errors.h"
+
+namespace rovbench {
+
+namespace {
+
+// SNAME names of the wrench components, for error messages a user can act on.
+constexpr const char* kWrenchNames[6] = {"X", "Y", "Z", "K", "M", "N"};
+
+// Regularisation of the Constrained QP relative to the mean eigenvalue of A'A: large enough to make
+// the QP strictly convex and to pick the minimum-norm split among redundant thrusters, small enough
+// that it moves the wrench residual by far less than the limits do (1e-9 of the typical curvature).
+constexpr double kRegularisation = 1e-9;
+// dlib's stopping rule: the projected gradient step is below this fraction of the typical |u|.
+constexpr double kQpTolerance = 1e-10;
+// dlib's iteration budget: first chunk, growth factor, total (dlib's default). The active set is
+// usually certified after the first one or two chunks (a few microseconds); the total bounds a
+// problem that never certifies to a few milliseconds, after which the clipped command stands.
+constexpr unsigned long kQpFirstChunk = 16;
+constexpr unsigned long kQpChunkGrowth = 4;
+constexpr unsigned long kQpMaxIterations = 30000;
+// A command this close to a limit [V] counts as saturated: the QP returns limits exactly, and the
+// inverse methods clip exactly, so only genuine saturation lands here.
+constexpr double kSaturationTolerance = 1e-12;
+// The polish accepts a free command this far outside its limit (relative to the limit's size) as
+// rounding and clips it; a genuinely infeasible active set overshoots by far more.
+constexpr double kFeasibilitySlack = 1e-10;
+// Relative tolerance on the KKT multiplier signs, against |A| |tau|: rounding of the gradient is
+// ~1e-15 of that, a wrong active set gives multipliers of the order of the residual itself.
+constexpr double kMultiplierTolerance = 1e-10;
+// A QP iterate this close to a limit (relative to the command range) is taken as saturated there
+// by the polish; its least-squares solve and KKT check then confirm or reject that guess.
+constexpr double kActiveSetTolerance = 1e-9;
+
+// Moore-Penrose pseudoinverse by SVD. Singular values below MATLAB's pinv tolerance
+// max(rows, cols) * eps * sigma_max are treated as zero: they come from exactly dependent columns
+// (duplicated or coplanar thrusters) whose rounding would otherwise blow up into huge commands.
+// A is zero-padded to a square [A 0; 0 0], whose pseudoinverse is [A^+ 0; 0 0], so that JacobiSVD
+// needs no QR preconditioner (GCC 12 reports a false -Wmaybe-uninitialized inside Eigen 3.4's).
+MatX PseudoInverse(const MatX& a) {
+  const Eigen::Index rows = a.rows(), cols = a.cols(), k = std::max(rows, cols);
+  MatX square = MatX::Zero(k, k);
+  square.topLeftCorner(rows, cols) = a;
+  const Eigen::JacobiSVD<MatX, Eigen::NoQRPreconditioner> svd(square,
+                                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const VecX& s = svd.singularValues();
+  const double tol = k == 0 ? 0.0 : static_cast<double>(k) * std::numeric_limits<double>::epsilon() * s(0);
+  VecX s_inv = VecX::Zero(k);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    if (s(i) > tol) s_inv(i) = 1.0 / s(i);
+  }
+  return svd.matrixV().topRows(cols) * s_inv.asDiagonal() * svd.matrixU().topRows(rows).transpose();
+}
+
+VecX CheckedWeights(const VecX& weights, int n) {
+  if (weights.size() == 0) return VecX::Ones(n);
+  if (weights.size() != n) {
+    throw InputError(
+        fmt::format("allocation weights: needs {} entries (one per thruster), got {}", n, weights.size()));
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(weights(i)) || weights(i) <= 0.0) {
+      throw InputError(fmt::format("allocation weights: thruster {} needs a positive finite weight, got {}",
+                                   i + 1, weights(i)));
+    }
+  }
+  return weights;
+}
+
+enum class Bound { kFree, kLower, kUpper };
+
+// Exact minimum-norm least squares on the free commands with the others held at their limits:
+// u_F = A_F^+ (tau - A_S u_S). Returns false if the result leaves the limits beyond rounding (which
+// is clipped); then the active set was wrong.
+bool SolveOnFreeSet(const Mat6X& a, const Vec6& tau, const VecX& lo, const VecX& hi,
+                    const std::vector<Bound>& active, VecX* u) {
+  const Eigen::Index n = a.cols();
+  std::vector<Eigen::Index> free;
+  Vec6 rhs = tau;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (active[i] == Bound::kFree) {
+      free.push_back(i);
+    } else {
+      (*u)(i) = active[i] == Bound::kLower ? lo(i) : hi(i);
+      rhs -= a.col(i) * (*u)(i);
+    }
+  }
+  const auto m = static_cast<Eigen::Index>(free.size());
+  if (m == 0) return true;
+  MatX a_free(6, m);
+  for (Eigen::Index k = 0; k < m; ++k) a_free.col(k) = a.col(free[k]);
+  const VecX u_free = PseudoInverse(a_free) * rhs;
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const Eigen::Index i = free[k];
+    const double slack = kFeasibilitySlack * std::max({1.0, std::abs(lo(i)), std::abs(hi(i))});
+    if (!(u_free(k) >= lo(i) - slack && u_free(k) <= hi(i) + slack)) return false;
+    (*u)(i) = std::clamp(u_free(k), lo(i), hi(i));
+  }
+  return true;
+}
+
+// Whether u satisfies the KKT conditions of the unregularised problem on the given active set:
+// with g the gradient of 0.5 ||A u - tau||^2, commands held at an upper limit need g <= tol
+// (lowering them would not help), at a lower limit g >= -tol. Free ones have g = 0 by construction.
+bool MultipliersValid(const Mat6X& a, const Vec6& tau, const std::vector<Bound>& active, const VecX& u,
+                      double tol, VecX* g) {
+  *g = a.transpose() * (a * u - tau);
+  for (Eigen::Index i = 0; i < u.size(); ++i) {
+    if (active[i] == Bound::kUpper && (*g)(i) > tol) return false;
+    if (active[i] == Bound::kLower && (*g)(i) < -tol) return false;
+  }
+  return true;
+}
+
+// Active-set polish of the QP iterate. The regularisation keeps the QP strictly convex but makes it
+// ill-conditioned wherever thrusters are redundant (curvature ~reg along their null space), where
+// projected gradient moves by ~1e-9 per step: dlib then finds the saturated set quickly but not the
+// split among redundant free thrusters, and may stop at max_iter. Given that set, the exact optimum
+// of the unregularised problem is one least-squares solve; it is accepted only if it is feasible
+// and the KKT multiplier signs hold. Saturated commands with a zero multiplier (a redundant
+// partner can take up the slack) are then released once, so that the minimum-norm split wins as
+// the regularisation intends. Returns false, leaving `*u` alone, if the active set does not certify.
+bool Polish(const Mat6X& a, const Vec6& tau, const VecX& lo, const VecX& hi, VecX* u) {
+  const Eigen::Index n = a.cols();
+  const double tol = kMultiplierTolerance * a.norm() * std::max(tau.norm(), (a * *u).norm());
+  // dlib's Nesterov step averages two clamped points, which can leave a saturated command an ulp
+  // inside its limit; anything this close is taken as held there.
+  std::vector<Bound> active(static_cast<std::size_t>(n), Bound::kFree);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double near = kActiveSetTolerance * std::max(1.0, hi(i) - lo(i));
+    if ((*u)(i) <= lo(i) + near) {
+      active[i] = Bound::kLower;
+    } else if ((*u)(i) >= hi(i) - near) {
+      active[i] = Bound::kUpper;
+    }
+  }
+
+  VecX polished = *u, g;
+  if (!SolveOnFreeSet(a, tau, lo, hi, active, &polished) ||
+      !MultipliersValid(a, tau, active, polished, tol, &g)) {
+    return false;
+  }
+  std::vector<Bound> released = active;
+  bool any_released = false;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (active[i] != Bound::kFree && std::abs(g(i)) <= tol) {
+      released[i] = Bound::kFree;
+      any_released = true;
+    }
+  }
+  if (any_released) {
+    VecX candidate = polished, g_candidate;
+    if (SolveOnFreeSet(a, tau, lo, hi, released, &candidate) &&
+        MultipliersValid(a, tau, released, candidate, tol, &g_candidate)) {
+      polished = candidate;
+    }
+  }
+  *u = polished;
+  return true;
+}
+
+// Residual guard: the regularisation and dlib's stopping rule can leave a QP answer a hair worse in
+// residual than the clipped command where clipping happens to be optimal; never deliver less.
+VecX NoWorseThan(const Mat6X& a, const Vec6& tau, const VecX& u, const VecX& clipped) {
+  return (a * u - tau).squaredNorm() <= (a * clipped - tau).squaredNorm() ? u : clipped;
+}
+
+// min ||A u - tau||^2 + reg ||u||^2 over lo <= u <= hi by dlib's box-constrained QP (coordinate
+// descent, then Nesterov's accelerated projected gradient), warm-started from the clipped
+// pseudoinverse command; in dlib's form 0.5 u'Qu + c'u with Q = 2 (A'A + reg I), c = -2 A' tau.
+// dlib runs in growing chunks with a polish after each: the active set is usually right long before
+// dlib's own stopping rule holds, and the polish then certifies the exact optimum. If neither the
+// polish nor dlib's rule succeeds within kQpMaxIterations, the clipped command stands.
+VecX ConstrainedCommand(const Mat6X& a, const Vec6& tau, const VecX& lo, const VecX& hi,
+                        const VecX& clipped) {
+  const Eigen::Index n = a.cols();
+  const MatX ata = a.transpose() * a;
+  const double reg = kRegularisation * ata.trace() / static_cast<double>(n);
+  // A = 0: every feasible command is optimal, and dlib's step 1/L would divide by zero.
+  if (!(reg > 0.0)) return clipped;
+  const VecX atau = a.transpose() * tau;
+
+  dlib::matrix<double> q(n, n);
+  dlib::matrix<double, 0, 1> c(n), x(n), lower(n), upper(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) q(i, j) = 2.0 * ata(i, j);
+    q(i, i) += 2.0 * reg;
+    c(i) = -2.0 * atau(i);
+    x(i) = clipped(i);
+    lower(i) = lo(i);
+    upper(i) = hi(i);
+  }
+  VecX u(n);
+  unsigned long spent = 0;
+  for (unsigned long chunk = kQpFirstChunk; spent < kQpMaxIterations; chunk *= kQpChunkGrowth) {
+    chunk = std::min(chunk, kQpMaxIterations - spent);
+    // Returns chunk + 1 when its stopping rule did not hold within `chunk` iterations.
+    const unsigned long iterations =
+        dlib::solve_qp_box_constrained(q, c, x, lower, upper, kQpTolerance, chunk);
+    spent += chunk;
+    for (Eigen::Index i = 0; i < n; ++i) u(i) = x(i);
+    if (!u.allFinite()) break;
+    u = u.cwiseMax(lo).cwiseMin(hi);
+    VecX polished = u;
+    if (Polish(a, tau, lo, hi, &polished)) return NoWorseThan(a, tau, polished, clipped);
+    if (iterations <= chunk) return NoWorseThan(a, tau, u, clipped);
+  }
+  return clipped;
+}
+
+}  // namespace
+
+const char* AllocationName(AllocationMethod m) {
+  switch (m) {
+    case AllocationMethod::PseudoInverse:
+      return "pseudoinverse";
+    case AllocationMethod::Weighted:
+      return "weighted";
+    case AllocationMethod::Constrained:
+      return "constrained";
+  }
+  return "unknown";
+}
+
+AllocationMethod ParseAllocation(const std::string& name) {
+  for (AllocationMethod m :
+       {AllocationMethod::PseudoInverse, AllocationMethod::Weighted, AllocationMethod::Constrained}) {
+    if (name == AllocationName(m)) return m;
+  }
+  throw InputError(fmt::format(
+      "unknown allocation method \"{}\" (expected pseudoinverse, weighted or constrained)", name));
+}
+
+Allocator::Allocator(const Model& model, AllocationMethod method, const VecX& weights)
+    : model_(&model), method_(method) {
+  const Mat6X& a = model.thrust_map;
+  const int n = static_cast<int>(a.cols());
+  if (n < 1 || model.vehicle.command_min_V.size() != n || model.vehicle.command_max_V.size() != n) {
+    throw InputError(
+        fmt::format("allocation: the thrust map has {} columns but the limits have {} and {} entries", n,
+                    model.vehicle.command_min_V.size(), model.vehicle.command_max_V.size()));
+  }
+  if (method == AllocationMethod::Weighted) {
+    // W^-1 A' (A W^-1 A')^+ (Eq. 1.40, with the Gram matrix pseudo-inverted when singular) equals
+    // W^-1/2 (A W^-1/2)^+ identically, since B'(B B')^+ = B^+ for any B. The SVD of A W^-1/2 is
+    // taken instead of inverting A W^-1 A', whose condition number is the square of it.
+    const VecX w_inv_sqrt = CheckedWeights(weights, n).cwiseSqrt().cwiseInverse();
+    inverse_ = w_inv_sqrt.asDiagonal() * PseudoInverse(a * w_inv_sqrt.asDiagonal());
+  } else {
+    // Constrained starts from the clipped pseudoinverse command, so it needs the same inverse.
+    inverse_ = PseudoInverse(a);
+  }
+}
+
+AllocationResult Allocator::Allocate(const Vec6& tau) const {
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isfinite(tau(i))) {
+      throw RunError(fmt::format("thrust allocation: demanded wrench tau[{}] ({}) is not finite ({})", i,
+                                 kWrenchNames[i], tau(i)));
+    }
+  }
+  const Mat6X& a = model_->thrust_map;
+  const VecX& lo = model_->vehicle.command_min_V;
+  const VecX& hi = model_->vehicle.command_max_V;
+
+  AllocationResult r;
+  VecX unclipped = inverse_ * tau;
+  if (!unclipped.allFinite()) {
+    // A finite but enormous demand (~1e308) overflows the product to inf - inf = NaN; scaled, it
+    // overflows at most to +-inf, which clips to a limit like any other oversized command.
+    const double scale = tau.cwiseAbs().maxCoeff();
+    unclipped = (inverse_ * (tau / scale)) * scale;
+  }
+  r.command_V = unclipped.cwiseMax(lo).cwiseMin(hi);
+  // Within the limits, the pseudoinverse command already is the exact optimum the regularised QP
+  // only approximates (least squares, minimum norm among the least-squares commands): keep it.
+  if (method_ == AllocationMethod::Constrained && r.command_V != unclipped) {
+    r.command_V = ConstrainedCommand(a, tau, lo, hi, r.command_V);
+  }
+  r.delivered = a * r.command_V;
+  r.unmet = tau - r.delivered;
+  r.saturated = ((r.command_V - lo).array() <= kSaturationTolerance).any() ||
+                ((hi - r.command_V).array() <= kSaturationTolerance).any();
+  return r;
+}
+
+}  // namespace rovbench
