@@ -1,10 +1,10 @@
 #include "cli_util.h"
 
+#include <fmt/format.h>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fmt/format.h>
 
 #include "rovbench/model/errors.h"
 
@@ -65,7 +65,8 @@ Vec12 ParseNamedStates(const std::string& text, const std::string& flag, std::se
   std::set<std::string> seen;
   for (const std::string& item : Split(text)) {
     const std::size_t eq = item.find('=');
-    if (eq == std::string::npos) throw InputError(fmt::format("{}: '{}' is not name=value (names: {})", flag, item, kNames));
+    if (eq == std::string::npos)
+      throw InputError(fmt::format("{}: '{}' is not name=value (names: {})", flag, item, kNames));
     const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
     int index = -1;
     for (int i = 0; i < 12; ++i) {
@@ -74,7 +75,8 @@ Vec12 ParseNamedStates(const std::string& text, const std::string& flag, std::se
     if (index < 0) throw InputError(fmt::format("{}: unknown state '{}' (names: {})", flag, name, kNames));
     if (!seen.insert(name).second) throw InputError(fmt::format("{}: '{}' given twice", flag, name));
     double v = 0.0;
-    if (!ToNumber(value, &v)) throw InputError(fmt::format("{}: {}: '{}' is not a finite number", flag, name, value));
+    if (!ToNumber(value, &v))
+      throw InputError(fmt::format("{}: {}: '{}' is not a finite number", flag, name, value));
     x(index) = v;
   }
   if (named != nullptr) *named = seen;

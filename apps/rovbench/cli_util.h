@@ -18,6 +18,7 @@ VecX ParseVector(const std::string& text, const std::string& flag, int n, const 
 
 /// "u=0.1,psi=1.57" over the 12 state names x..r -> a 12-vector (unnamed entries 0); `named`
 /// receives the names given. InputError for unknown or repeated names and non-finite values.
-Vec12 ParseNamedStates(const std::string& text, const std::string& flag, std::set<std::string>* named = nullptr);
+Vec12 ParseNamedStates(const std::string& text, const std::string& flag,
+                       std::set<std::string>* named = nullptr);
 
 }  // namespace rovbench::cli

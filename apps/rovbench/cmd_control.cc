@@ -22,7 +22,8 @@ namespace rovbench::cli {
 namespace {
 
 struct ControlFlags {
-  std::string vehicle, controller = "pid-p", target = "x=2,y=2", initial, current, allocation = "pseudoinverse";
+  std::string vehicle, controller = "pid-p", target = "x=2,y=2", initial, current,
+                       allocation = "pseudoinverse";
   std::string out, plot;
   double duration = 300.0, period = 0.01;
   bool quiet = false;
@@ -38,9 +39,11 @@ int Run(const ControlFlags& f) {
   sc.control_period_s = f.period;
   const Vec12 target = ParseNamedStates(f.target, "--target");
   sc.setpoint.eta = target.head<6>();
-  if (!target.tail<6>().isZero(0.0)) throw InputError("--target: names x, y, z, phi, theta, psi only (a pose)");
+  if (!target.tail<6>().isZero(0.0))
+    throw InputError("--target: names x, y, z, phi, theta, psi only (a pose)");
   sc.initial_state = ParseNamedStates(f.initial, "--initial");
-  if (!f.current.empty()) sc.environment.current_ned_m_s = ParseVector(f.current, "--current", 3, "north, east, down [m/s]");
+  if (!f.current.empty())
+    sc.environment.current_ned_m_s = ParseVector(f.current, "--current", 3, "north, east, down [m/s]");
   if (!f.out.empty() && (f.out.size() < 4 || f.out.substr(f.out.size() - 4) != ".csv")) {
     throw InputError(fmt::format("--out: '{}' must end in .csv", f.out));
   }
@@ -67,20 +70,23 @@ int Run(const ControlFlags& f) {
   }
   if (!f.quiet) {
     const Vec12 xf = r.states.rightCols<1>();
-    fmt::print("controller  {} ({} allocation, {:g} Hz)\n", controller->name(), f.allocation, 1.0 / sc.control_period_s);
-    fmt::print("final pose  x {:.4f} m, y {:.4f} m, z {:.4f} m, phi {:.5f}, theta {:.5f}, psi {:.5f} rad\n", xf(0), xf(1),
-               xf(2), xf(3), xf(4), xf(5));
-    fmt::print("{:<6} {:>10} {:>10} {:>10} {:>10} {:>12} {:>12} {:>10}\n", "dof", "IAE", "ISE", "ITAE", "2-norm",
-               "overshoot %", "settling s", "ss error");
+    fmt::print("controller  {} ({} allocation, {:g} Hz)\n", controller->name(), f.allocation,
+               1.0 / sc.control_period_s);
+    fmt::print("final pose  x {:.4f} m, y {:.4f} m, z {:.4f} m, phi {:.5f}, theta {:.5f}, psi {:.5f} rad\n",
+               xf(0), xf(1), xf(2), xf(3), xf(4), xf(5));
+    fmt::print("{:<6} {:>10} {:>10} {:>10} {:>10} {:>12} {:>12} {:>10}\n", "dof", "IAE", "ISE", "ITAE",
+               "2-norm", "overshoot %", "settling s", "ss error");
     for (int i = 0; i < 6; ++i) {
       const DofMetrics& d = m.dof[static_cast<std::size_t>(i)];
-      fmt::print("{:<6} {:>10.4g} {:>10.4g} {:>10.4g} {:>10.4g} {:>12} {:>12} {:>10.3g}\n", kStateNames[i], d.iae, d.ise,
-                 d.itae, d.error_2norm, d.has_step ? fmt::format("{:.3g}", d.overshoot_pct) : "-",
+      fmt::print("{:<6} {:>10.4g} {:>10.4g} {:>10.4g} {:>10.4g} {:>12} {:>12} {:>10.3g}\n", kStateNames[i],
+                 d.iae, d.ise, d.itae, d.error_2norm,
+                 d.has_step ? fmt::format("{:.3g}", d.overshoot_pct) : "-",
                  d.has_step ? Metric(d.settling_time_s) : "-", d.steady_state_error);
     }
-    fmt::print("effort      int |u| dt = {:.4g} V s, int u^2 dt = {:.4g} V^2 s, saturated {:.3g} s\n", m.effort_abs,
-               m.effort_sq, m.time_saturated_s);
-    fmt::print("attitude    max |roll| {:.4f} rad, max |pitch| {:.4f} rad\n", m.max_abs_roll, m.max_abs_pitch);
+    fmt::print("effort      int |u| dt = {:.4g} V s, int u^2 dt = {:.4g} V^2 s, saturated {:.3g} s\n",
+               m.effort_abs, m.effort_sq, m.time_saturated_s);
+    fmt::print("attitude    max |roll| {:.4f} rad, max |pitch| {:.4f} rad\n", m.max_abs_roll,
+               m.max_abs_pitch);
     fmt::print("wall time   {:.1f} ms\n", r.wall_time_s * 1e3);
     if (!f.out.empty()) fmt::print("wrote       {}\n", f.out);
     if (!f.plot.empty()) fmt::print("wrote       {}\n", f.plot);
@@ -92,7 +98,8 @@ int Run(const ControlFlags& f) {
 
 Action AddControl(CLI::App& app) {
   auto f = std::make_shared<ControlFlags>();
-  auto* c = app.add_subcommand("control", "Run one controller in closed loop (the book's x_d = y_d = 2 m task by default)");
+  auto* c = app.add_subcommand(
+      "control", "Run one controller in closed loop (the book's x_d = y_d = 2 m task by default)");
   c->add_option("--vehicle", f->vehicle, "Vehicle file (YAML); default: the built-in benchmark ROV");
   c->add_option("--controller", f->controller, "pid-p (default), pid-p-book, pd-gravity, backstepping");
   c->add_option("--target", f->target, "Set-point name=value over x,y,z,phi,theta,psi [m, rad] (x=2,y=2)");

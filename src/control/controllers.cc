@@ -1,10 +1,10 @@
 #include "rovbench/control/controllers.h"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <fmt/format.h>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "rovbench/model/errors.h"
@@ -25,7 +25,7 @@ Mat3T<S> EulerRateInverse(const Vec3T<S>& e) {
   using std::sin;
   const S cf = cos(e(0)), sf = sin(e(0)), ct = cos(e(1)), st = sin(e(1));
   Mat3T<S> m;
-  m << S(1), S(0), -st,  //
+  m << S(1), S(0), -st,   //
       S(0), cf, ct * sf,  //
       S(0), -sf, ct * cf;
   return m;
@@ -117,7 +117,8 @@ Vec6 PidPController::Update(double, double dt, const Vec12& x, const Reference& 
     }
   }
   const Vec6 eta_dot = KinematicsMatrix<double>(eta) * nu;
-  const Vec6 eta_dot_c = ref.eta_dot + gains_.outer_kp.cwiseProduct(e) + gains_.outer_ki.cwiseProduct(integral_) -
+  const Vec6 eta_dot_c = ref.eta_dot + gains_.outer_kp.cwiseProduct(e) +
+                         gains_.outer_ki.cwiseProduct(integral_) -
                          gains_.outer_kd.cwiseProduct(eta_dot - ref.eta_dot);
   const Vec6 nu_c = KinematicsInverse<double>(eta) * eta_dot_c;
   return gains_.inner_kp.cwiseProduct(nu_c - nu);
@@ -159,8 +160,9 @@ Vec6 BacksteppingController::Update(double, double, const Vec12& x, const Refere
   }
   const Vec6 z2 = nu - alpha;
   const Model& m = *model_;
-  return m.M * alpha_dot + CoriolisMatrix<double>(m.M, nu) * alpha + DampingMatrix<double>(m.vehicle, nu) * alpha +
-         Restoring<double>(m.vehicle, eta) - J.transpose() * z1 - gains_.k2.cwiseProduct(z2);
+  return m.M * alpha_dot + CoriolisMatrix<double>(m.M, nu) * alpha +
+         DampingMatrix<double>(m.vehicle, nu) * alpha + Restoring<double>(m.vehicle, eta) -
+         J.transpose() * z1 - gains_.k2.cwiseProduct(z2);
 }
 
 double BacksteppingController::Lyapunov(const Vec12& x, const Reference& ref) const {
@@ -178,7 +180,8 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Model&
   if (name == "pid-p-book") return std::make_unique<PidPController>(model, PidPGains::Book());
   if (name == "pd-gravity") return std::make_unique<PdGravityController>(model, PdGravityGains{});
   if (name == "backstepping") return std::make_unique<BacksteppingController>(model, BacksteppingGains{});
-  throw InputError(fmt::format("unknown controller '{}' (known: {})", name, fmt::join(ControllerNames(), ", ")));
+  throw InputError(
+      fmt::format("unknown controller '{}' (known: {})", name, fmt::join(ControllerNames(), ", ")));
 }
 
 }  // namespace rovbench

@@ -1,12 +1,12 @@
 #include "rovbench/sim/closed_loop.h"
 
+#include <fmt/format.h>
 #include <array>
+#include <boost/numeric/odeint.hpp>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <random>
-#include <boost/numeric/odeint.hpp>
-#include <fmt/format.h>
 
 #include "rovbench/model/errors.h"
 #include "rovbench/sim/simulator.h"
@@ -19,11 +19,13 @@ using State = std::array<double, 12>;
 
 void Validate(const ClosedLoopScenario& s) {
   auto positive = [](double v, const char* key) {
-    if (!std::isfinite(v) || v <= 0.0) throw InputError(fmt::format("{}: must be a positive finite number, got {}", key, v));
+    if (!std::isfinite(v) || v <= 0.0)
+      throw InputError(fmt::format("{}: must be a positive finite number, got {}", key, v));
   };
   positive(s.duration_s, "duration_s");
   positive(s.control_period_s, "control_period_s");
-  if (s.plant_substeps < 1) throw InputError(fmt::format("plant_substeps: must be >= 1, got {}", s.plant_substeps));
+  if (s.plant_substeps < 1)
+    throw InputError(fmt::format("plant_substeps: must be >= 1, got {}", s.plant_substeps));
   if (!s.initial_state.allFinite()) throw InputError("initial_state: contains a non-finite number");
   if (!s.setpoint.eta.allFinite() || !s.setpoint.eta_dot.allFinite() || !s.setpoint.eta_ddot.allFinite()) {
     throw InputError("target: contains a non-finite number");
@@ -31,7 +33,8 @@ void Validate(const ClosedLoopScenario& s) {
   if (!s.noise_std.allFinite() || (s.noise_std.array() < 0.0).any()) {
     throw InputError("noise_std: must be finite and non-negative");
   }
-  if (!s.environment.current_ned_m_s.allFinite()) throw InputError("current_ned_m_s: contains a non-finite number");
+  if (!s.environment.current_ned_m_s.allFinite())
+    throw InputError("current_ned_m_s: contains a non-finite number");
 }
 
 }  // namespace
@@ -87,9 +90,10 @@ ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const
     const Vec6 tau = controller.Update(t, k == 0 ? 0.0 : Ts, measured, sc.setpoint);
     for (int i = 0; i < 6; ++i) {
       if (!std::isfinite(tau(i))) {
-        throw RunError(fmt::format("controller '{}' returned a non-finite wrench at t = {:.6g} s (component {} = {}); "
-                                   "it was not sent to the thrusters",
-                                   controller.name(), t, i + 1, tau(i)));
+        throw RunError(
+            fmt::format("controller '{}' returned a non-finite wrench at t = {:.6g} s (component {} = {}); "
+                        "it was not sent to the thrusters",
+                        controller.name(), t, i + 1, tau(i)));
       }
     }
     const AllocationResult a = allocator.Allocate(tau);

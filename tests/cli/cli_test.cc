@@ -160,3 +160,42 @@ TEST_F(Cli, HelpExitsZero) {
 
 }  // namespace
 }  // namespace rovbench
+
+namespace rovbench {
+namespace {
+
+TEST_F(Cli, ControlRunsTheBooksTaskAndLogsTheReference) {
+  const CmdResult r = Rovbench("control --controller backstepping --duration 120 --out " + Path("bs.csv") +
+                               " --plot " + Path("bs.png"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("controller  backstepping"), std::string::npos) << r.output;
+  std::ifstream csv(Path("bs.csv"));
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,u1,u2,u3,u4,u5,u6,x_d,y_d,z_d,phi_d,theta_d,psi_d");
+  const SimulationResult res = ReadResultCsv(Path("bs.csv"));  // extra columns are ignored
+  EXPECT_NEAR(res.states(0, res.samples() - 1), 2.0, 0.02);
+  EXPECT_NEAR(res.states(1, res.samples() - 1), 2.0, 0.02);
+  EXPECT_GT(fs::file_size(Path("bs.png")), 10000u);
+}
+
+TEST_F(Cli, ControlBadInputExitsWith2) {
+  const std::vector<BadCase> cases = {
+      {"control --controller lqr", "unknown controller 'lqr'"},
+      {"control --target x=inf", "not a finite number"},
+      {"control --target u=1", "a pose"},
+      {"control --target depth=3", "unknown state 'depth'"},
+      {"control --current 0.2", "expected 3"},
+      {"control --allocation magic", "magic"},
+      {"control --out " + Path("o.txt"), "--out"},
+  };
+  for (const BadCase& c : cases) {
+    const CmdResult r = Rovbench(c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.fragment), std::string::npos) << c.args << "\n" << r.output;
+  }
+  EXPECT_EQ(FileCount(), 0);
+}
+
+}  // namespace
+}  // namespace rovbench

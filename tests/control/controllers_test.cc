@@ -29,7 +29,7 @@ ClosedLoopScenario BookTask(double current_north = 0.0, double duration = 300.0)
 }
 
 ClosedLoopResult RunLoop(Controller& c, const ClosedLoopScenario& sc,
-                     AllocationMethod alloc = AllocationMethod::PseudoInverse) {
+                         AllocationMethod alloc = AllocationMethod::PseudoInverse) {
   const Allocator a(Bench(), alloc);
   return RunClosedLoop(Bench(), c, a, sc);
 }
@@ -178,7 +178,8 @@ TEST(Controllers, ANonFiniteCommandNeverReachesTheThrusters) {
     RunLoop(c, BookTask());
     FAIL() << "no error";
   } catch (const RunError& e) {
-    EXPECT_NE(std::string(e.what()).find("'nan' returned a non-finite wrench"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'nan' returned a non-finite wrench"), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("t = 1.01"), std::string::npos) << e.what();
   }
 }

@@ -20,9 +20,9 @@ const char* AllocationName(AllocationMethod m);
 AllocationMethod ParseAllocation(const std::string& name);
 
 struct AllocationResult {
-  VecX command_V;        ///< n commands, always within the vehicle's limits and finite
-  Vec6 delivered;        ///< T F_T command_V [N, N m]
-  Vec6 unmet;            ///< tau - delivered: the wrench the limits did not allow
+  VecX command_V;          ///< n commands, always within the vehicle's limits and finite
+  Vec6 delivered;          ///< T F_T command_V [N, N m]
+  Vec6 unmet;              ///< tau - delivered: the wrench the limits did not allow
   bool saturated = false;  ///< some command sits on a limit
 };
 

@@ -11,23 +11,23 @@ namespace rovbench {
 /// Metrics of one degree of freedom, from the error e(t) = eta_d - eta (angles wrapped), integrated
 /// by the trapezoidal rule over the logged samples.
 struct DofMetrics {
-  double iae = 0.0;          ///< int |e| dt
-  double ise = 0.0;          ///< int e^2 dt
-  double itae = 0.0;         ///< int t |e| dt
-  double error_2norm = 0.0;  ///< sqrt(ISE), the L2 norm of the error signal
-  bool has_step = false;     ///< the target differs from the start by more than 1e-9
-  double overshoot_pct = 0.0;      ///< travel past the target, % of the step (has_step only)
-  double settling_time_s = 0.0;    ///< last time |e| > 2 % of the step; +inf if still outside at the end
-  double steady_state_error = 0.0; ///< mean e over the last 10 % of the run
+  double iae = 0.0;                 ///< int |e| dt
+  double ise = 0.0;                 ///< int e^2 dt
+  double itae = 0.0;                ///< int t |e| dt
+  double error_2norm = 0.0;         ///< sqrt(ISE), the L2 norm of the error signal
+  bool has_step = false;            ///< the target differs from the start by more than 1e-9
+  double overshoot_pct = 0.0;       ///< travel past the target, % of the step (has_step only)
+  double settling_time_s = 0.0;     ///< last time |e| > 2 % of the step; +inf if still outside at the end
+  double steady_state_error = 0.0;  ///< mean e over the last 10 % of the run
 };
 
 struct ClosedLoopMetrics {
-  std::array<DofMetrics, 6> dof;      ///< x y z phi theta psi
-  double position_iae = 0.0;          ///< int ||e_xyz|| dt [m s]
-  double position_error_final = 0.0;  ///< ||e_xyz|| at the end [m]
-  double effort_abs = 0.0;            ///< int sum_j |u_j| dt [V s]
-  double effort_sq = 0.0;             ///< int sum_j u_j^2 dt [V^2 s]
-  double time_saturated_s = 0.0;      ///< time with some command on its limit [s]
+  std::array<DofMetrics, 6> dof;                   ///< x y z phi theta psi
+  double position_iae = 0.0;                       ///< int ||e_xyz|| dt [m s]
+  double position_error_final = 0.0;               ///< ||e_xyz|| at the end [m]
+  double effort_abs = 0.0;                         ///< int sum_j |u_j| dt [V s]
+  double effort_sq = 0.0;                          ///< int sum_j u_j^2 dt [V^2 s]
+  double time_saturated_s = 0.0;                   ///< time with some command on its limit [s]
   double max_abs_roll = 0.0, max_abs_pitch = 0.0;  ///< [rad]
 };
 

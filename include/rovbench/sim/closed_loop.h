@@ -13,9 +13,9 @@
 namespace rovbench {
 
 struct ClosedLoopScenario {
-  double duration_s = 300.0;        ///< simulated time [s]
-  double control_period_s = 0.01;   ///< controller sample time [s] (100 Hz)
-  int plant_substeps = 1;           ///< RK4 steps of the plant per control period
+  double duration_s = 300.0;       ///< simulated time [s]
+  double control_period_s = 0.01;  ///< controller sample time [s] (100 Hz)
+  int plant_substeps = 1;          ///< RK4 steps of the plant per control period
   Vec12 initial_state = Vec12::Zero();
   Reference setpoint;               ///< constant reference (the book's task: x_d = y_d = 2 m)
   Environment environment;          ///< current and disturbance, as in open loop
@@ -25,12 +25,12 @@ struct ClosedLoopScenario {
 
 /// One row per controller sample, t_k = k * control_period (k = 0..N-1).
 struct ClosedLoopResult {
-  VecX t;              ///< [s] (N)
-  MatX states;         ///< 12 x N, true (noise-free) state at t_k
-  MatX commands;       ///< n x N, saturated thruster commands held over [t_k, t_k+1) [V]
-  MatX reference;      ///< 6 x N, eta_d at t_k
-  MatX tau_demand;     ///< 6 x N, the controller's wrench [N, N m]
-  MatX tau_unmet;      ///< 6 x N, what the allocation could not deliver
+  VecX t;                      ///< [s] (N)
+  MatX states;                 ///< 12 x N, true (noise-free) state at t_k
+  MatX commands;               ///< n x N, saturated thruster commands held over [t_k, t_k+1) [V]
+  MatX reference;              ///< 6 x N, eta_d at t_k
+  MatX tau_demand;             ///< 6 x N, the controller's wrench [N, N m]
+  MatX tau_unmet;              ///< 6 x N, what the allocation could not deliver
   long saturated_samples = 0;  ///< samples with a command on a limit
   double wall_time_s = 0.0;
 
