@@ -125,13 +125,14 @@ bool MultipliersValid(const Mat6X& a, const Vec6& tau, const std::vector<Bound>&
 }
 
 // Active-set polish of the QP iterate. The regularisation keeps the QP strictly convex but makes it
-// ill-conditioned wherever thrusters are redundant (curvature ~reg along their null space), where
-// projected gradient moves by ~1e-9 per step: dlib then finds the saturated set quickly but not the
-// split among redundant free thrusters, and may stop at max_iter. Given that set, the exact optimum
-// of the unregularised problem is one least-squares solve; it is accepted only if it is feasible
-// and the KKT multiplier signs hold. Saturated commands with a zero multiplier (a redundant
-// partner can take up the slack) are then released once, so that the minimum-norm split wins as
-// the regularisation intends. Returns false, leaving `*u` alone, if the active set does not certify.
+// ill-conditioned wherever thrusters are redundant: along their null space the curvature is only
+// ~reg, so each projected-gradient step removes ~1e-9 of the error there. dlib then finds the
+// saturated set quickly but not the split among redundant free thrusters, and may stop at max_iter.
+// Given that set, the exact optimum of the unregularised problem is one least-squares solve; it is
+// accepted only if it is feasible and the KKT multiplier signs hold. Saturated commands with a zero
+// multiplier (a redundant partner can take up the slack) are then released once, so that the
+// minimum-norm split wins as the regularisation intends. Returns false, leaving `*u` alone, if the
+// active set does not certify.
 bool Polish(const Mat6X& a, const Vec6& tau, const VecX& lo, const VecX& hi, VecX* u) {
   const Eigen::Index n = a.cols();
   const double tol = kMultiplierTolerance * a.norm() * std::max(tau.norm(), (a * *u).norm());

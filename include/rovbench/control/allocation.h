@@ -34,6 +34,8 @@ class Allocator {
  public:
   /// `weights` (n, positive) for Weighted; ignored otherwise (empty means ones).
   Allocator(const Model& model, AllocationMethod method, const VecX& weights = VecX());
+  /// The allocator keeps a pointer to the model: a temporary would dangle.
+  Allocator(Model&&, AllocationMethod, const VecX& = VecX()) = delete;
 
   /// Throws RunError naming the entry if tau is not finite: a non-finite demand never reaches
   /// the thrusters.
