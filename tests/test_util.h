@@ -6,6 +6,7 @@
 #include <random>
 #include <string>
 
+#include "rovbench/analysis/state_space.h"
 #include "rovbench/model/types.h"
 
 namespace rovbench::test {
@@ -47,6 +48,28 @@ inline Vec12 RandomState() {
   x(5) = Uniform(-3.1, 3.1);
   for (int i = 6; i < 12; ++i) x(i) = Uniform(-2, 2);
   return x;
+}
+
+/// A state space with generated names s0.., in0.., out0...
+inline StateSpace MakeSs(const MatX& A, const MatX& B, const MatX& C, const MatX& D) {
+  StateSpace ss;
+  ss.A = A;
+  ss.B = B;
+  ss.C = C;
+  ss.D = D;
+  for (Eigen::Index i = 0; i < A.rows(); ++i) ss.states.push_back("s" + std::to_string(i));
+  for (Eigen::Index i = 0; i < B.cols(); ++i) ss.inputs.push_back("in" + std::to_string(i));
+  for (Eigen::Index i = 0; i < C.rows(); ++i) ss.outputs.push_back("out" + std::to_string(i));
+  return ss;
+}
+
+/// Entries uniform in [-1, 1] from the seeded generator.
+inline MatX RandomMatrix(Eigen::Index rows, Eigen::Index cols) {
+  MatX m(rows, cols);
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = Uniform(-1.0, 1.0);
+  }
+  return m;
 }
 
 }  // namespace rovbench::test

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <plplot/plstream.h>
 
+#include "plot_util.h"
 #include "rovbench/io/atomic_file.h"
 #include "rovbench/model/errors.h"
 
@@ -38,28 +39,8 @@ struct Viewport {
   double x0, x1, y0, y1;
 };
 
-// '#' starts a PLplot escape sequence; "##" is a literal one.
-std::string Escaped(const std::string& text) {
-  std::string out;
-  for (const char c : text) out += c == '#' ? std::string("##") : std::string(1, c);
-  return out;
-}
-
-// PLplot cannot scale an empty range, and a span tiny against the values gives unreadable tick
-// labels, so such ranges are widened around their middle.
-void AxisRange(double lo, double hi, double pad_fraction, double* out_lo, double* out_hi) {
-  const double magnitude = std::max(std::abs(lo), std::abs(hi));
-  const double span = hi - lo;
-  if (span <= 1e-9 * magnitude || span < 1e-100) {
-    const double mid = 0.5 * (lo + hi);
-    const double pad = mid != 0.0 ? 0.1 * std::abs(mid) : 1.0;
-    *out_lo = mid - pad;
-    *out_hi = mid + pad;
-    return;
-  }
-  *out_lo = lo - pad_fraction * span;
-  *out_hi = hi + pad_fraction * span;
-}
+using plotutil::AxisRange;
+using plotutil::Escaped;
 
 // A 1-2-5 tick interval giving at most about `count` intervals over `span`: PLplot's own choice
 // crowds the labels of small panels.

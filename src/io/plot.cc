@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <plplot/plstream.h>
 
+#include "plot_util.h"
 #include "rovbench/io/atomic_file.h"
 #include "rovbench/model/errors.h"
 #include "rovbench/model/types.h"
@@ -15,6 +16,9 @@
 namespace rovbench {
 
 namespace {
+
+using plotutil::AxisRange;
+using plotutil::Escaped;
 
 constexpr int kPageWidthPx = 1500;
 constexpr int kPageHeightPx = 1300;
@@ -49,22 +53,6 @@ constexpr Panel kPanels[12] = {
 };
 // clang-format on
 
-// PLplot cannot scale an empty range, and a range tiny against the values gives unreadable
-// tick labels (100.00000000000001), so such signals are drawn as flat lines around their value.
-void AxisRange(double lo, double hi, double* out_lo, double* out_hi) {
-  const double magnitude = std::max(std::abs(lo), std::abs(hi));
-  const double span = hi - lo;
-  if (span <= 1e-9 * magnitude || span < 1e-100) {
-    const double mid = 0.5 * (lo + hi);
-    const double pad = mid != 0.0 ? 0.1 * std::abs(mid) : 1.0;
-    *out_lo = mid - pad;
-    *out_hi = mid + pad;
-    return;
-  }
-  *out_lo = lo - 0.05 * span;
-  *out_hi = hi + 0.05 * span;
-}
-
 void CheckPlottable(const SimulationResult& r, const std::string& path) {
   const Eigen::Index n = r.t.size();
   if (n == 0) throw RunError(fmt::format("{}: nothing to plot: the result has no samples", path));
@@ -88,11 +76,11 @@ void DrawPanel(plstream& pls, const Panel& panel, const std::vector<PLFLT>& t, c
                const std::vector<PLFLT>& overlay, double vx0, double vx1, double vy0, double vy1) {
   double t_lo = 0.0, t_hi = 0.0, y_lo = 0.0, y_hi = 0.0;
   if (t.size() == 1) {
-    AxisRange(t.front(), t.front(), &t_lo, &t_hi);
+    AxisRange(t.front(), t.front(), 0.05, &t_lo, &t_hi);
   } else {
     t_lo = t.front();  // time axis starts and ends with the run
     t_hi = t.back();
-    if (!(t_hi > t_lo)) AxisRange(t_lo, t_hi, &t_lo, &t_hi);
+    if (!(t_hi > t_lo)) AxisRange(t_lo, t_hi, 0.05, &t_lo, &t_hi);
   }
   auto [y_min, y_max] = std::minmax_element(y.begin(), y.end());
   double lo = *y_min, hi = *y_max;
@@ -101,7 +89,7 @@ void DrawPanel(plstream& pls, const Panel& panel, const std::vector<PLFLT>& t, c
     lo = std::min(lo, *o_min);
     hi = std::max(hi, *o_max);
   }
-  AxisRange(lo, hi, &y_lo, &y_hi);
+  AxisRange(lo, hi, 0.05, &y_lo, &y_hi);
 
   pls.vpor(vx0, vx1, vy0, vy1);
   pls.wind(t_lo, t_hi, y_lo, y_hi);
@@ -176,9 +164,7 @@ void Render(const SimulationResult& r, const MatX& linear, const std::string& fi
   pls.col0(kInk);
   pls.schr(0.0, 0.85);
   // '#' starts a PLplot escape sequence; "##" is a literal one.
-  std::string escaped;
-  for (const char c : title) escaped += c == '#' ? std::string("##") : std::string(1, c);
-  pls.ptex(0.5, 0.972, 1.0, 0.0, 0.5, escaped.c_str());
+  pls.ptex(0.5, 0.972, 1.0, 0.0, 0.5, Escaped(title).c_str());
   pls.schr(0.0, 0.65);
   pls.ptex(0.5, kTopEta + 0.03, 1.0, 0.0, 0.5, "Positions and Euler angles #gy = [x y z #gf #gh #gq]");
   pls.ptex(0.5, kTopNu + 0.042, 1.0, 0.0, 0.5, "Body-fixed velocities #gn = [u v w p q r]");

@@ -19,27 +19,10 @@
 namespace rovbench {
 namespace {
 
+using test::MakeSs;
+using test::RandomMatrix;
+
 using Complex = std::complex<double>;
-
-StateSpace MakeSs(const MatX& A, const MatX& B, const MatX& C, const MatX& D) {
-  StateSpace ss;
-  ss.A = A;
-  ss.B = B;
-  ss.C = C;
-  ss.D = D;
-  for (Eigen::Index i = 0; i < A.rows(); ++i) ss.states.push_back("s" + std::to_string(i));
-  for (Eigen::Index i = 0; i < B.cols(); ++i) ss.inputs.push_back("in" + std::to_string(i));
-  for (Eigen::Index i = 0; i < C.rows(); ++i) ss.outputs.push_back("out" + std::to_string(i));
-  return ss;
-}
-
-MatX RandomMatrix(Eigen::Index rows, Eigen::Index cols) {
-  MatX m(rows, cols);
-  for (Eigen::Index j = 0; j < cols; ++j) {
-    for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = test::Uniform(-1.0, 1.0);
-  }
-  return m;
-}
 
 // (s+2)/((s+1)(s+3)) + d in controllable canonical form.
 StateSpace Siso(double d) {
