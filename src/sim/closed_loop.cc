@@ -66,9 +66,7 @@ ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const
   const Disturbance& dist = env.disturbance;
   auto rhs = [&](const State& xs, State& dxs, double t) {
     const Eigen::Map<const Vec12> xv(xs.data());
-    if (std::abs(std::cos(xv(4))) < model.euler_margin_cos) {
-      throw RunError(fmt::format("Euler kinematics singular at t = {:.6g} s: theta = {:.6g} rad", t, xv(4)));
-    }
+    CheckEulerSingularity(model, t, xv(4));
     const Vec6 tau = tau_thrust + DisturbanceBodyWrench(dist, t, xv.head<6>());
     Eigen::Map<Vec12>(dxs.data()) = StateDerivative<double>(model, Vec12(xv), tau, env.current_ned_m_s);
   };

@@ -18,6 +18,18 @@ namespace odeint = boost::numeric::odeint;
 // adaptor's resizing machinery is not needed for a fixed 12-state system.
 using State = std::array<double, 12>;
 
+void CheckEulerSingularity(const Model& model, double t, double theta) {
+  // |theta| < pi/2 - 0.01 settles the common case with one compare; only outside it is the
+  // cosine needed (theta may have wrapped past +-pi).
+  constexpr double kThetaSafe = 1.5607963267948966;  // pi/2 - 0.01 [rad]
+  if (std::abs(theta) >= kThetaSafe && std::abs(std::cos(theta)) < model.euler_margin_cos) {
+    throw RunError(
+        fmt::format("Euler kinematics singular at t = {:.6g} s: theta = {:.6g} rad ({:.4g} deg) is within "
+                    "0.01 rad of +-90 deg",
+                    t, theta, theta * 180.0 / 3.14159265358979323846));
+  }
+}
+
 Vec6 DisturbanceBodyWrench(const Disturbance& d, double t, const Vec6& eta) {
   const Vec6 w = d.At(t);
   if (d.frame == Disturbance::Frame::Body || d.kind == Disturbance::Kind::None) return w;
@@ -29,8 +41,6 @@ Vec6 DisturbanceBodyWrench(const Disturbance& d, double t, const Vec6& eta) {
 }
 
 namespace {
-
-constexpr double kThetaSafe = 1.5607963267948966;  // pi/2 - 0.01 [rad]
 
 struct Segment {
   double start = 0.0;
@@ -50,14 +60,7 @@ class Rhs {
   void operator()(const State& xs, State& dxs, double t) {
     ++evaluations_;
     const Eigen::Map<const Vec12> x(xs.data());
-    // |theta| < pi/2 - 0.01 settles the common case with one compare; only outside it is the
-    // cosine needed (theta may have wrapped past +-pi).
-    if (std::abs(x(4)) >= kThetaSafe && std::abs(std::cos(x(4))) < model_.euler_margin_cos) {
-      throw RunError(
-          fmt::format("Euler kinematics singular at t = {:.6g} s: theta = {:.6g} rad ({:.4g} deg) is within "
-                      "0.01 rad of +-90 deg",
-                      t, x(4), x(4) * 180.0 / 3.14159265358979323846));
-    }
+    CheckEulerSingularity(model_, t, x(4));
     Vec6 tau;
     if (seg_.constant_wrench) {
       tau = seg_.tau;

@@ -4,7 +4,6 @@
 
 #include <cmath>
 
-#include "rovbench/analysis/book_linear.h"
 #include "rovbench/model/errors.h"
 #include "test_util.h"
 
@@ -24,9 +23,20 @@ VecX RandomInputs(int n) {
 
 TEST(Linearize, FrozenVerticalModelIsEq42) {
   const StateSpace a = BookVelocityModel(Bench(), BookPlane::Vertical, {0.001, 0, 0.05, 0, 1.57});
-  const StateSpace b = BookVelocityModel(Bench(), 0.001, 0.05);
-  EXPECT_TRUE(test::Near(a.A, b.A, 1e-15));
-  EXPECT_TRUE(test::Near(a.B, b.B, 0.0));
+  // Eq. 1.98 written out entry by entry, as the book prints it, as an independent oracle.
+  const double mu = 75 + 20.392, mw = 75 + 126.144, u_o = 0.001, w_o = 0.05;
+  Mat6 c = Mat6::Zero();
+  c(0, 4) = mw * w_o;
+  c(1, 3) = -mw * w_o;
+  c(1, 5) = mu * u_o;
+  c(2, 4) = -mu * u_o;
+  c(3, 1) = mw * w_o;
+  c(4, 0) = -mw * w_o;
+  c(4, 2) = mu * u_o;
+  c(5, 1) = -mu * u_o;
+  const MatX want = -Bench().M_inv * (c + Bench().vehicle.linear_damping);
+  EXPECT_TRUE(test::Near(a.A, want, 1e-14));
+  EXPECT_TRUE(test::Near(a.B, MatX(Bench().M_inv * Bench().thrust_map), 0.0));
   EXPECT_NEAR(a.A(3, 1), -1.8933, 0.5e-4);  // Eq. 4.2
 }
 

@@ -30,6 +30,10 @@ SimulationResult Simulate(const Model& model, const Scenario& scenario);
 /// integration itself (BM_OpenLoop300s_Dopri5 vs BM_OpenLoop300s_Dopri5_FreshResult).
 void Simulate(const Model& model, const Scenario& scenario, SimulationResult* result);
 
+/// Throws RunError naming t and theta when theta is within 0.01 rad of +-90 deg (the Euler
+/// kinematics' singularity). One compare in the common case |theta| < pi/2 - 0.01.
+void CheckEulerSingularity(const Model& model, double t, double theta);
+
 /// The body-frame disturbance wrench at time t and attitude eta (rotates earth-frame wrenches).
 Vec6 DisturbanceBodyWrench(const Disturbance& d, double t, const Vec6& eta);
 
