@@ -52,7 +52,9 @@ add_library(rovbench_core
   src/analysis/report.cc
   src/control/allocation.cc
   src/control/controllers.cc
+  src/control/factory.cc
   src/control/metrics.cc
+  src/control/reference.cc
   src/sim/closed_loop.cc
 )
 add_library(rovbench::core ALIAS rovbench_core)
@@ -83,6 +85,7 @@ add_executable(rovbench
   apps/rovbench/cmd_analyze.cc
   apps/rovbench/cmd_control.cc
   apps/rovbench/cli_util.cc
+  apps/rovbench/closed_loop_setup.cc
 )
 target_link_libraries(rovbench PRIVATE rovbench::io CLI11::CLI11)
 

@@ -2,7 +2,7 @@
 // figures are in docs/performance.md.
 #include <benchmark/benchmark.h>
 
-#include "rovbench/control/controllers.h"
+#include "rovbench/control/factory.h"
 #include "rovbench/sim/closed_loop.h"
 #include "rovbench/sim/simulator.h"
 
@@ -135,7 +135,7 @@ void BM_ClosedLoop300s_PidP(benchmark::State& st) {
   const auto c = MakeController("pid-p", Bench());
   const Allocator a(Bench(), AllocationMethod::PseudoInverse);
   ClosedLoopScenario sc;
-  sc.setpoint.eta(0) = sc.setpoint.eta(1) = 2.0;
+  sc.reference = ReferenceTrajectory::Setpoint((Vec6() << 2, 2, 0, 0, 0, 0).finished());
   for (auto _ : st) {
     ClosedLoopResult r = RunClosedLoop(Bench(), *c, a, sc);
     benchmark::DoNotOptimize(r.states.data());

@@ -171,17 +171,4 @@ double BacksteppingController::Lyapunov(const Vec12& x, const Reference& ref) co
   return 0.5 * z1.dot(z1) + 0.5 * z2.dot(model_->M * z2);
 }
 
-// ---------------------------------------------------------------- factory
-
-std::vector<std::string> ControllerNames() { return {"pid-p", "pid-p-book", "pd-gravity", "backstepping"}; }
-
-std::unique_ptr<Controller> MakeController(const std::string& name, const Model& model) {
-  if (name == "pid-p") return std::make_unique<PidPController>(model, PidPGains::Tuned(model));
-  if (name == "pid-p-book") return std::make_unique<PidPController>(model, PidPGains::Book());
-  if (name == "pd-gravity") return std::make_unique<PdGravityController>(model, PdGravityGains{});
-  if (name == "backstepping") return std::make_unique<BacksteppingController>(model, BacksteppingGains{});
-  throw InputError(
-      fmt::format("unknown controller '{}' (known: {})", name, fmt::join(ControllerNames(), ", ")));
-}
-
 }  // namespace rovbench

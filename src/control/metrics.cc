@@ -11,8 +11,13 @@ ClosedLoopMetrics ComputeMetrics(const ClosedLoopResult& r, double control_perio
   ClosedLoopMetrics m;
   const int N = r.samples();
   if (N == 0) return m;
-  MatX e(6, N);
-  for (int k = 0; k < N; ++k) e.col(k) = PoseError(Vec6(r.reference.col(k)), Vec6(r.states.col(k).head<6>()));
+  MatX e(6, N), ef(6, N);  // error to the reference at t_k, and to its final pose
+  const Vec6 target = r.reference.col(N - 1);
+  for (int k = 0; k < N; ++k) {
+    const Vec6 eta = r.states.col(k).head<6>();
+    e.col(k) = PoseError(Vec6(r.reference.col(k)), eta);
+    ef.col(k) = PoseError(target, eta);
+  }
   auto trapz = [&](auto f) {
     double s = 0.0;
     for (int k = 1; k < N; ++k) s += 0.5 * (f(k - 1) + f(k)) * (r.t(k) - r.t(k - 1));
@@ -34,16 +39,18 @@ ClosedLoopMetrics ComputeMetrics(const ClosedLoopResult& r, double control_perio
       }
     }
     d.steady_state_error = count > 0 ? sum / count : e(i, N - 1);
-    const double step = e(i, 0);  // eta_d - eta(0)
+    // Step response figures refer to where the reference ends, so that a moving reference
+    // (waypoints) is judged by its arrival like a set-point is.
+    const double step = ef(i, 0);
     d.has_step = std::abs(step) > 1e-9;
     if (d.has_step) {
       double past = 0.0;
-      for (int k = 0; k < N; ++k) past = std::max(past, -e(i, k) * (step > 0 ? 1.0 : -1.0));
+      for (int k = 0; k < N; ++k) past = std::max(past, -ef(i, k) * (step > 0 ? 1.0 : -1.0));
       d.overshoot_pct = 100.0 * past / std::abs(step);
       const double band = 0.02 * std::abs(step);
       d.settling_time_s = 0.0;
       for (int k = N - 1; k >= 0; --k) {
-        if (std::abs(e(i, k)) > band) {
+        if (std::abs(ef(i, k)) > band) {
           d.settling_time_s = k == N - 1 ? std::numeric_limits<double>::infinity() : r.t(k + 1);
           break;
         }

@@ -17,31 +17,30 @@ namespace {
 
 using State = std::array<double, 12>;
 
-void Validate(const ClosedLoopScenario& s) {
-  auto positive = [](double v, const char* key) {
+}  // namespace
+
+void ValidateClosedLoopScenario(const ClosedLoopScenario& s, const std::string& source) {
+  const std::string at = source.empty() ? "" : source + ": ";
+  auto positive = [&](double v, const char* key) {
     if (!std::isfinite(v) || v <= 0.0)
-      throw InputError(fmt::format("{}: must be a positive finite number, got {}", key, v));
+      throw InputError(fmt::format("{}{}: must be a positive finite number, got {}", at, key, v));
   };
   positive(s.duration_s, "duration_s");
   positive(s.control_period_s, "control_period_s");
   if (s.plant_substeps < 1)
-    throw InputError(fmt::format("plant_substeps: must be >= 1, got {}", s.plant_substeps));
-  if (!s.initial_state.allFinite()) throw InputError("initial_state: contains a non-finite number");
-  if (!s.setpoint.eta.allFinite() || !s.setpoint.eta_dot.allFinite() || !s.setpoint.eta_ddot.allFinite()) {
-    throw InputError("target: contains a non-finite number");
-  }
+    throw InputError(fmt::format("{}plant_substeps: must be >= 1, got {}", at, s.plant_substeps));
+  if (!s.initial_state.allFinite()) throw InputError(at + "initial_state: contains a non-finite number");
+  if (!s.reference.IsFinite()) throw InputError(at + "reference: contains a non-finite number");
   if (!s.noise_std.allFinite() || (s.noise_std.array() < 0.0).any()) {
-    throw InputError("noise_std: must be finite and non-negative");
+    throw InputError(at + "noise_std: must be finite and non-negative");
   }
   if (!s.environment.current_ned_m_s.allFinite())
-    throw InputError("current_ned_m_s: contains a non-finite number");
+    throw InputError(at + "current_ned_m_s: contains a non-finite number");
 }
-
-}  // namespace
 
 ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const Allocator& allocator,
                                const ClosedLoopScenario& sc) {
-  Validate(sc);
+  ValidateClosedLoopScenario(sc);
   const auto wall0 = std::chrono::steady_clock::now();
   const double Ts = sc.control_period_s;
   const auto N = static_cast<Eigen::Index>(std::floor(sc.duration_s / Ts * (1.0 + 1e-12))) + 1;
@@ -85,7 +84,8 @@ ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const
     if (noisy) {
       for (int i = 0; i < 12; ++i) measured(i) += sc.noise_std(i) * normal(rng);
     }
-    const Vec6 tau = controller.Update(t, k == 0 ? 0.0 : Ts, measured, sc.setpoint);
+    const Reference ref = sc.reference.At(t);
+    const Vec6 tau = controller.Update(t, k == 0 ? 0.0 : Ts, measured, ref);
     for (int i = 0; i < 6; ++i) {
       if (!std::isfinite(tau(i))) {
         throw RunError(
@@ -100,7 +100,7 @@ ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const
     r.t(k) = t;
     r.states.col(k) = xk;
     r.commands.col(k) = a.command_V;
-    r.reference.col(k) = sc.setpoint.eta;
+    r.reference.col(k) = ref.eta;
     r.tau_demand.col(k) = tau;
     r.tau_unmet.col(k) = a.unmet;
     r.saturated_samples += a.saturated ? 1 : 0;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "rovbench/control/factory.h"
 #include "rovbench/control/metrics.h"
 #include "rovbench/model/errors.h"
 #include "rovbench/sim/closed_loop.h"
@@ -22,8 +23,7 @@ const Model& Bench() {
 ClosedLoopScenario BookTask(double current_north = 0.0, double duration = 300.0) {
   ClosedLoopScenario sc;
   sc.duration_s = duration;
-  sc.setpoint.eta(0) = 2.0;
-  sc.setpoint.eta(1) = 2.0;
+  sc.reference = ReferenceTrajectory::Setpoint((Vec6() << 2, 2, 0, 0, 0, 0).finished());
   sc.environment.current_ned_m_s(0) = current_north;
   return sc;
 }
@@ -54,7 +54,9 @@ TEST(Controllers, EveryDefaultControllerReachesTheBooksTarget) {
 TEST(Controllers, TheBooksPidPGainsDestabiliseTheCascade) {
   // MODEL_NOTES.md item 10: the inner surge loop (time constant 95.4 / 5 = 19 s) is far slower
   // than the outer loop the integral gain sets; the vehicle spirals off and saturates.
-  const auto c = MakeController("pid-p-book", Bench());
+  ControllerSpec book;
+  book.preset = "book";
+  const auto c = MakeController(book, Bench());
   const ClosedLoopResult r = RunLoop(*c, BookTask());
   const ClosedLoopMetrics m = ComputeMetrics(r, 0.01);
   EXPECT_GT(m.position_error_final, 1.0);
@@ -78,11 +80,11 @@ TEST(Controllers, PdLyapunovFunctionNeverIncreases) {
   // zero-order hold adds O(dt) per step; allow 1e-9 J against V(0) = 0.5 * 1.2 * 8 = 4.8 J.
   PdGravityController c(Bench(), PdGravityGains{});
   const ClosedLoopResult r = RunLoop(c, BookTask());
-  double prev = c.Lyapunov(r.states.col(0), BookTask().setpoint.eta);
+  double prev = c.Lyapunov(r.states.col(0), BookTask().reference.final_pose());
   EXPECT_NEAR(prev, 4.8, 1e-12);
   int rises = 0;
   for (int k = 1; k < r.samples(); ++k) {
-    const double v = c.Lyapunov(r.states.col(k), BookTask().setpoint.eta);
+    const double v = c.Lyapunov(r.states.col(k), BookTask().reference.final_pose());
     if (v > prev + 1e-9) ++rises;
     prev = v;
   }
@@ -95,17 +97,17 @@ TEST(Controllers, BacksteppingLyapunovFunctionDecreases) {
   const ClosedLoopScenario sc = BookTask();
   const ClosedLoopResult r = RunLoop(c, sc);
   EXPECT_EQ(r.saturated_samples, 0);  // the proof assumes the demanded wrench is delivered
-  double prev = c.Lyapunov(r.states.col(0), sc.setpoint);
+  double prev = c.Lyapunov(r.states.col(0), sc.reference.At(0.0));
   int rises = 0;
   for (int k = 1; k < r.samples(); ++k) {
-    const double v = c.Lyapunov(r.states.col(k), sc.setpoint);
+    const double v = c.Lyapunov(r.states.col(k), sc.reference.At(0.0));
     // V_dot = -z1'K1 z1 - z2'(D + K2) z2 in continuous time; the 100 Hz hold perturbs it by
     // O(dt^2) relative per step.
     if (v > prev * (1 + 1e-6) + 1e-12) ++rises;
     prev = v;
   }
   EXPECT_EQ(rises, 0);
-  EXPECT_LT(prev, 1e-6 * c.Lyapunov(r.states.col(0), sc.setpoint));
+  EXPECT_LT(prev, 1e-6 * c.Lyapunov(r.states.col(0), sc.reference.At(0.0)));
 }
 
 TEST(Controllers, PidPIntegralActionRejectsACurrent) {
@@ -186,8 +188,11 @@ TEST(Controllers, ANonFiniteCommandNeverReachesTheThrusters) {
 
 TEST(Controllers, UnknownNamesAndBadTargetsAreInputErrors) {
   EXPECT_THROW(MakeController("lqr", Bench()), InputError);
+  Vec6 bad = Vec6::Zero();
+  bad(0) = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(ReferenceTrajectory::Setpoint(bad), InputError);
   ClosedLoopScenario sc = BookTask();
-  sc.setpoint.eta(0) = std::numeric_limits<double>::infinity();
+  sc.initial_state(3) = std::numeric_limits<double>::quiet_NaN();
   const auto c = MakeController("pid-p", Bench());
   EXPECT_THROW(RunLoop(*c, sc), InputError);
 }

@@ -85,9 +85,4 @@ class BacksteppingController : public Controller {
   BacksteppingGains gains_;
 };
 
-/// The controllers by command-line name with their default gains: "pid-p", "pid-p-book",
-/// "pd-gravity", "backstepping". InputError naming the valid names otherwise.
-std::unique_ptr<Controller> MakeController(const std::string& name, const Model& model);
-std::vector<std::string> ControllerNames();
-
 }  // namespace rovbench

@@ -8,16 +8,19 @@
 
 namespace rovbench {
 
-/// Metrics of one degree of freedom, from the error e(t) = eta_d - eta (angles wrapped), integrated
-/// by the trapezoidal rule over the logged samples.
+/// Metrics of one degree of freedom. The integrals use the tracking error e(t) = eta_d(t) - eta(t)
+/// (angles wrapped), by the trapezoidal rule over the logged samples; the step-response figures
+/// (overshoot, settling) use the error to the reference's final pose, so that a waypoint path is
+/// judged by its arrival as a set-point is.
 struct DofMetrics {
   double iae = 0.0;                 ///< int |e| dt
   double ise = 0.0;                 ///< int e^2 dt
   double itae = 0.0;                ///< int t |e| dt
   double error_2norm = 0.0;         ///< sqrt(ISE), the L2 norm of the error signal
-  bool has_step = false;            ///< the target differs from the start by more than 1e-9
-  double overshoot_pct = 0.0;       ///< travel past the target, % of the step (has_step only)
-  double settling_time_s = 0.0;     ///< last time |e| > 2 % of the step; +inf if still outside at the end
+  bool has_step = false;            ///< the final target differs from the start by more than 1e-9
+  double overshoot_pct = 0.0;       ///< travel past the final target, % of the step (has_step only)
+  double settling_time_s = 0.0;     ///< last time |eta - final target| > 2 % of the step; +inf if still
+                                    ///< outside at the end
   double steady_state_error = 0.0;  ///< mean e over the last 10 % of the run
 };
 

@@ -4,6 +4,9 @@
 
 #include <string>
 
+#include "rovbench/control/allocation.h"
+#include "rovbench/control/factory.h"
+#include "rovbench/sim/closed_loop.h"
 #include "rovbench/sim/scenario.h"
 
 namespace rovbench {
@@ -14,5 +17,21 @@ namespace rovbench {
 Scenario ScenarioFromYaml(const std::string& text, int thruster_count,
                           const std::string& source = "<string>");
 Scenario LoadScenario(const std::string& path, int thruster_count);
+
+/// A closed-loop scenario file (`rovbench control --scenario`, `rovbench compare`): the task, the
+/// environment, the allocation and the controllers to run. Format: docs/file-formats.md.
+struct ControlScenario {
+  ClosedLoopScenario scenario;
+  AllocationMethod allocation = AllocationMethod::PseudoInverse;
+  VecX allocation_weights;                  ///< for the weighted inverse; empty means ones
+  std::vector<ControllerSpec> controllers;  ///< empty when the file names none
+};
+
+/// Parses and validates a closed-loop scenario for a vehicle with `thruster_count` thrusters.
+/// Every controller's type, preset and gains are checked here, so that a bad one is reported with
+/// its line. Errors are InputError "source:line: key: message".
+ControlScenario ControlScenarioFromYaml(const std::string& text, int thruster_count,
+                                        const std::string& source = "<string>");
+ControlScenario LoadControlScenario(const std::string& path, int thruster_count);
 
 }  // namespace rovbench

@@ -5,9 +5,11 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "rovbench/control/allocation.h"
 #include "rovbench/control/controller.h"
+#include "rovbench/control/reference.h"
 #include "rovbench/sim/scenario.h"
 
 namespace rovbench {
@@ -17,7 +19,8 @@ struct ClosedLoopScenario {
   double control_period_s = 0.01;  ///< controller sample time [s] (100 Hz)
   int plant_substeps = 1;          ///< RK4 steps of the plant per control period
   Vec12 initial_state = Vec12::Zero();
-  Reference setpoint;               ///< constant reference (the book's task: x_d = y_d = 2 m)
+  /// eta_d(t): a set-point (the book's task: x_d = y_d = 2 m), waypoints or Fig. 1.3's manoeuvre.
+  ReferenceTrajectory reference;
   Environment environment;          ///< current and disturbance, as in open loop
   Vec12 noise_std = Vec12::Zero();  ///< measurement noise standard deviation per state
   std::uint64_t noise_seed = 1;     ///< seed of the noise generator (std::mt19937_64)
@@ -36,6 +39,10 @@ struct ClosedLoopResult {
 
   int samples() const { return static_cast<int>(t.size()); }
 };
+
+/// InputError (messages prefixed with `source` when given) for a non-positive duration or period,
+/// plant_substeps < 1, non-finite states, targets or current, or negative noise.
+void ValidateClosedLoopScenario(const ClosedLoopScenario& scenario, const std::string& source = "");
 
 /// Runs the loop. Throws RunError naming the time when the controller returns a non-finite
 /// wrench (it never reaches the thrusters), the state becomes non-finite or the Euler kinematics

@@ -1,0 +1,174 @@
+#include "rovbench/control/factory.h"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "rovbench/control/controllers.h"
+#include "rovbench/model/errors.h"
+
+namespace rovbench {
+
+namespace {
+
+// One settable gain: a name, its units, and where it lives in the type's gain struct.
+struct GainSlot {
+  const char* name;
+  const char* unit;
+  Vec6* vec = nullptr;       // per degree of freedom
+  double* scalar = nullptr;  // one number
+};
+
+// The gain struct of one type with the table of its settable gains. Building the table over a
+// struct instance lets presets, names and checks share one definition per type.
+struct PidPSlots {
+  PidPGains g;
+  std::vector<GainSlot> slots() {
+    return {{"outer_kp", "1/s", &g.outer_kp},
+            {"outer_ki", "1/s^2", &g.outer_ki},
+            {"outer_kd", "-", &g.outer_kd},
+            {"inner_kp", "N s/m, N m s/rad", &g.inner_kp},
+            {"integral_limit", "m/s, rad/s", nullptr, &g.integral_limit}};
+  }
+};
+struct PdSlots {
+  PdGravityGains g;
+  std::vector<GainSlot> slots() { return {{"kp", "N/m, N m/rad", &g.kp}, {"kd", "N s/m, N m s/rad", &g.kd}}; }
+};
+struct BackSlots {
+  BacksteppingGains g;
+  std::vector<GainSlot> slots() { return {{"k1", "1/s", &g.k1}, {"k2", "N s/m, N m s/rad", &g.k2}}; }
+};
+
+const std::vector<std::string>& Types() {
+  static const std::vector<std::string> t{"pid-p", "pd-gravity", "backstepping"};
+  return t;
+}
+
+void RequireType(const std::string& type) {
+  if (std::find(Types().begin(), Types().end(), type) == Types().end()) {
+    throw InputError(fmt::format("unknown controller '{}' (known: {})", type, fmt::join(Types(), ", ")));
+  }
+}
+
+// Calls f with the slot table of a default-valued gain struct of `type` (a local, so that checking
+// a gain from several threads is safe).
+template <typename F>
+void WithSlots(const std::string& type, F f) {
+  RequireType(type);
+  if (type == "pid-p") {
+    PidPSlots s;
+    f(s.slots());
+  } else if (type == "pd-gravity") {
+    PdSlots s;
+    f(s.slots());
+  } else {
+    BackSlots s;
+    f(s.slots());
+  }
+}
+
+void Assign(const std::string& type, std::vector<GainSlot> slots, const std::string& gain, const VecX& value) {
+  const auto it = std::find_if(slots.begin(), slots.end(), [&](const GainSlot& s) { return gain == s.name; });
+  if (it == slots.end()) {
+    std::vector<std::string> names;
+    for (const GainSlot& s : slots) names.emplace_back(s.name);
+    throw InputError(
+        fmt::format("unknown gain '{}' for controller '{}' (known: {})", gain, type, fmt::join(names, ", ")));
+  }
+  for (Eigen::Index i = 0; i < value.size(); ++i) {
+    if (!std::isfinite(value(i)) || value(i) < 0.0) {
+      throw InputError(fmt::format("gain '{}' of controller '{}': must be finite and >= 0, got {}", gain, type,
+                                   value(i)));
+    }
+  }
+  if (it->scalar != nullptr) {
+    if (value.size() != 1) throw InputError(fmt::format("gain '{}' of controller '{}': takes one number", gain, type));
+    if (gain == "integral_limit" && value(0) == 0.0)
+      throw InputError(fmt::format("gain '{}' of controller '{}': must be > 0", gain, type));
+    *it->scalar = value(0);
+    return;
+  }
+  if (value.size() == 1) {
+    it->vec->setConstant(value(0));
+  } else if (value.size() == 6) {
+    *it->vec = value;
+  } else {
+    throw InputError(fmt::format("gain '{}' of controller '{}': takes 1 number (every degree of freedom) or 6, got {}",
+                                 gain, type, value.size()));
+  }
+}
+
+std::string Preset(const ControllerSpec& spec) {
+  const std::vector<std::string> presets = ControllerPresets(spec.type);
+  if (spec.preset.empty() || spec.preset == "default") return presets.front();
+  if (std::find(presets.begin(), presets.end(), spec.preset) == presets.end()) {
+    throw InputError(fmt::format("unknown preset '{}' for controller '{}' (known: {})", spec.preset, spec.type,
+                                 fmt::join(presets, ", ")));
+  }
+  return spec.preset;
+}
+
+template <typename SlotsT>
+void ApplyOverrides(const ControllerSpec& spec, SlotsT& s) {
+  for (const auto& [gain, value] : spec.gains) Assign(spec.type, s.slots(), gain, value);
+}
+
+}  // namespace
+
+std::vector<std::string> ControllerTypes() { return Types(); }
+
+std::vector<std::string> ControllerPresets(const std::string& type) {
+  RequireType(type);
+  if (type == "pid-p") return {"tuned", "book"};
+  if (type == "pd-gravity") return {"book"};
+  return {"default"};
+}
+
+std::vector<std::string> ControllerGainNames(const std::string& type) {
+  std::vector<std::string> out;
+  WithSlots(type, [&](const std::vector<GainSlot>& slots) {
+    for (const GainSlot& s : slots) {
+      out.push_back(fmt::format("{} [{}] ({})", s.name, s.unit, s.vec != nullptr ? "1 or 6" : "1"));
+    }
+  });
+  return out;
+}
+
+std::string ControllerLabel(const ControllerSpec& spec) {
+  if (!spec.label.empty()) return spec.label;
+  const std::string preset = Preset(spec);
+  return preset == ControllerPresets(spec.type).front() ? spec.type : spec.type + ":" + preset;
+}
+
+void CheckControllerGain(const std::string& type, const std::string& gain, const VecX& value) {
+  WithSlots(type, [&](std::vector<GainSlot> slots) { Assign(type, std::move(slots), gain, value); });
+}
+
+std::unique_ptr<Controller> MakeController(const ControllerSpec& spec, const Model& model) {
+  RequireType(spec.type);
+  const std::string preset = Preset(spec);
+  if (spec.type == "pid-p") {
+    PidPSlots s;
+    s.g = preset == "book" ? PidPGains::Book() : PidPGains::Tuned(model);
+    ApplyOverrides(spec, s);
+    return std::make_unique<PidPController>(model, s.g);
+  }
+  if (spec.type == "pd-gravity") {
+    PdSlots s;
+    ApplyOverrides(spec, s);
+    return std::make_unique<PdGravityController>(model, s.g);
+  }
+  BackSlots s;
+  ApplyOverrides(spec, s);
+  return std::make_unique<BacksteppingController>(model, s.g);
+}
+
+std::unique_ptr<Controller> MakeController(const std::string& type, const Model& model) {
+  ControllerSpec spec;
+  spec.type = type;
+  return MakeController(spec, model);
+}
+
+}  // namespace rovbench
