@@ -73,6 +73,7 @@ add_library(rovbench_io
   src/io/atomic_file.cc
   src/io/analysis_plots.cc
   src/io/analysis_report.cc
+  src/io/comparison_report.cc
 )
 add_library(rovbench::io ALIAS rovbench_io)
 target_link_libraries(rovbench_io PUBLIC rovbench::core yaml-cpp PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO PkgConfig::PLPLOT)
@@ -84,6 +85,7 @@ add_executable(rovbench
   apps/rovbench/cmd_vehicle.cc
   apps/rovbench/cmd_analyze.cc
   apps/rovbench/cmd_control.cc
+  apps/rovbench/cmd_compare.cc
   apps/rovbench/cli_util.cc
   apps/rovbench/closed_loop_setup.cc
 )

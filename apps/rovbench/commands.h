@@ -13,5 +13,6 @@ Action AddSimulate(CLI::App& app);
 Action AddVehicle(CLI::App& app);
 Action AddAnalyze(CLI::App& app);
 Action AddControl(CLI::App& app);
+Action AddCompare(CLI::App& app);
 
 }  // namespace rovbench::cli

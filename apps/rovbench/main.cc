@@ -18,12 +18,14 @@ int main(int argc, char** argv) {
   const auto veh_action = rovbench::cli::AddVehicle(app);
   const auto analyze_action = rovbench::cli::AddAnalyze(app);
   const auto control_action = rovbench::cli::AddControl(app);
+  const auto compare_action = rovbench::cli::AddCompare(app);
   // CLI11 would only say "a subcommand is required"; name the word it did not know.
   if (argc > 1 && argv[1][0] != '-') {
     const std::string sub = argv[1];
-    if (sub != "simulate" && sub != "vehicle" && sub != "analyze" && sub != "control") {
+    if (sub != "simulate" && sub != "vehicle" && sub != "analyze" && sub != "control" && sub != "compare") {
       fmt::print(stderr,
-                 "rovbench: error: unknown subcommand '{}' (expected simulate, analyze, control or vehicle; "
+                 "rovbench: error: unknown subcommand '{}' (expected simulate, analyze, control, compare or "
+                 "vehicle; "
                  "see --help)\n",
                  sub);
       return 2;
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("vehicle")) return veh_action();
     if (app.got_subcommand("analyze")) return analyze_action();
     if (app.got_subcommand("control")) return control_action();
+    if (app.got_subcommand("compare")) return compare_action();
     return 2;
   } catch (const rovbench::InputError& e) {
     fmt::print(stderr, "rovbench: error: {}\n", e.what());

@@ -58,6 +58,7 @@ ClosedLoopMetrics ComputeMetrics(const ClosedLoopResult& r, double control_perio
     }
   }
   m.position_iae = trapz([&](int k) { return e.col(k).head<3>().norm(); });
+  m.position_error_2norm = std::sqrt(trapz([&](int k) { return e.col(k).head<3>().squaredNorm(); }));
   m.position_error_final = e.col(N - 1).head<3>().norm();
   // Commands are held over [t_k, t_k + Ts): rectangle rule, not trapezoid.
   for (int k = 0; k + 1 < N; ++k) {

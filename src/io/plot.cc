@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -206,6 +208,163 @@ void PlotWithOverlay(const SimulationResult& nonlinear, const MatX& linear, cons
   WriteFileAtomically(png_path, [&](const std::string& tmp) {
     Render(nonlinear, linear, tmp, title, solid_label, dashed_label);
   });
+}
+
+namespace {
+
+// Distinct on white, in the order runs are listed (colour map 0 indices 5..).
+constexpr int kRunColours[][3] = {{0, 90, 200},  {220, 60, 30}, {0, 150, 70},  {150, 60, 180},
+                                  {230, 150, 0}, {0, 170, 190}, {120, 80, 40}, {240, 90, 170}};
+constexpr PLINT kFirstRunColour = 5;
+constexpr int kRunColourCount = static_cast<int>(std::size(kRunColours));
+
+struct CompareSignal {
+  const char* title;
+  const char* ylabel;
+  int state;  // row of the states, or -1: sum |u_j|, -2: max |u_j|
+};
+
+// clang-format off
+constexpr CompareSignal kCompareSignals[12] = {
+    {"North position x [m]", "x [m]", 0},  {"East position y [m]", "y [m]", 1},
+    {"Down position z [m]", "z [m]", 2},   {"Roll angle #gf [rad]", "#gf [rad]", 3},
+    {"Pitch angle #gh [rad]", "#gh [rad]", 4}, {"Yaw angle #gq [rad]", "#gq [rad]", 5},
+    {"Surge velocity u [m/s]", "u [m/s]", 6}, {"Sway velocity v [m/s]", "v [m/s]", 7},
+    {"Heave velocity w [m/s]", "w [m/s]", 8}, {"Yaw rate r [rad/s]", "r [rad/s]", 11},
+    {"Command effort #gS|u#dj#u| [V]", "[V]", -1}, {"Largest command max|u#dj#u| [V]", "[V]", -2},
+};
+// clang-format on
+
+std::vector<PLFLT> Signal(const ClosedLoopResult& r, int which) {
+  std::vector<PLFLT> y(static_cast<std::size_t>(r.samples()));
+  for (int k = 0; k < r.samples(); ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    if (which >= 0) {
+      y[uk] = r.states(which, k);
+    } else if (which == -1) {
+      y[uk] = r.commands.col(k).cwiseAbs().sum();
+    } else {
+      y[uk] = r.commands.col(k).cwiseAbs().maxCoeff();
+    }
+  }
+  return y;
+}
+
+void RenderComparison(const std::vector<LabelledRun>& runs, const std::string& file,
+                      const std::string& title) {
+  plstream pls;
+  pls.sdev("pngcairo");
+  pls.sfnam(file.c_str());
+  pls.spage(0.0, 0.0, kPageWidthPx, kPageHeightPx, 0, 0);
+  pls.scolbg(255, 255, 255);
+  pls.scol0(kInk, 0, 0, 0);
+  pls.scol0(kGrid, 210, 210, 210);
+  for (int i = 0; i < kRunColourCount; ++i) {
+    pls.scol0(kFirstRunColour + i, kRunColours[i][0], kRunColours[i][1], kRunColours[i][2]);
+  }
+  pls.init();
+  pls.adv(0);
+  pls.schr(0.0, 0.5);
+
+  double t_end = 0.0;
+  for (const LabelledRun& lr : runs) {
+    if (lr.run->samples() > 0) t_end = std::max(t_end, lr.run->t(lr.run->samples() - 1));
+  }
+  if (!(t_end > 0.0)) t_end = 1.0;
+  const ClosedLoopResult& first = *runs.front().run;
+
+  constexpr double kLeft = 0.075, kRight = 0.985, kColGap = 0.075;
+  constexpr double kTop = 0.90, kRowHeight = 0.15, kRowGap = 0.075;
+  const double col_width = (kRight - kLeft - 2 * kColGap) / 3.0;
+  for (int p = 0; p < 12; ++p) {
+    const CompareSignal& sig = kCompareSignals[p];
+    const int row = p / 3, col = p % 3;
+    const double top = kTop - row * (kRowHeight + kRowGap);
+    const double x0 = kLeft + col * (col_width + kColGap);
+    std::vector<std::vector<PLFLT>> ys;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const LabelledRun& lr : runs) {
+      ys.push_back(Signal(*lr.run, sig.state));
+      for (PLFLT v : ys.back()) {
+        if (std::isfinite(v)) {
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+      }
+    }
+    std::vector<PLFLT> ref;
+    if (sig.state >= 0 && sig.state < 6) {
+      for (int k = 0; k < first.samples(); ++k) {
+        ref.push_back(first.reference(sig.state, k));
+        lo = std::min(lo, ref.back());
+        hi = std::max(hi, ref.back());
+      }
+    }
+    if (!std::isfinite(lo)) lo = hi = 0.0;
+    double y_lo = 0.0, y_hi = 0.0;
+    AxisRange(lo, hi, 0.05, &y_lo, &y_hi);
+    pls.vpor(x0, x0 + col_width, top - kRowHeight, top);
+    pls.wind(0.0, t_end, y_lo, y_hi);
+    pls.col0(kGrid);
+    pls.width(1.0);
+    pls.box("g", 0.0, 0, "g", 0.0, 0);
+    pls.col0(kInk);
+    pls.box("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+    pls.mtex("b", 3.2, 0.5, 0.5, "time [s]");
+    pls.mtex("l", 5.5, 0.5, 0.5, sig.ylabel);
+    pls.mtex("t", 1.2, 0.5, 0.5, sig.title);
+    pls.width(2.0);
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      const ClosedLoopResult& r = *runs[i].run;
+      if (r.samples() < 2) continue;
+      pls.col0(kFirstRunColour + static_cast<PLINT>(i % kRunColourCount));
+      const std::vector<PLFLT> t(r.t.data(), r.t.data() + r.t.size());
+      pls.line(static_cast<PLINT>(t.size()), t.data(), ys[i].data());
+    }
+    if (ref.size() > 1) {
+      pls.col0(kInk);
+      pls.width(1.5);
+      pls.lsty(2);
+      const std::vector<PLFLT> t(first.t.data(), first.t.data() + first.t.size());
+      pls.line(static_cast<PLINT>(t.size()), t.data(), ref.data());
+      pls.lsty(1);
+    }
+    pls.width(1.0);
+  }
+
+  pls.vpor(0.0, 1.0, 0.0, 1.0);
+  pls.wind(0.0, 1.0, 0.0, 1.0);
+  pls.col0(kInk);
+  pls.schr(0.0, 0.85);
+  pls.ptex(0.5, 0.972, 1.0, 0.0, 0.5, Escaped(title).c_str());
+  pls.schr(0.0, 0.65);
+  // The legend: one coloured label per run across the top, then the reference.
+  const double step = 0.9 / static_cast<double>(runs.size() + 1);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    pls.col0(kFirstRunColour + static_cast<PLINT>(i % kRunColourCount));
+    pls.ptex(0.05 + step * (static_cast<double>(i) + 0.5), 0.94, 1.0, 0.0, 0.5,
+             Escaped(runs[i].label).c_str());
+  }
+  pls.col0(kInk);
+  pls.ptex(0.05 + step * (static_cast<double>(runs.size()) + 0.5), 0.94, 1.0, 0.0, 0.5, "dashed: reference");
+}
+
+}  // namespace
+
+void PlotComparison(const std::vector<LabelledRun>& runs, const std::string& png_path,
+                    const std::string& title) {
+  if (runs.empty()) throw RunError(fmt::format("{}: nothing to plot: no runs", png_path));
+  for (const LabelledRun& lr : runs) {
+    const ClosedLoopResult& r = *lr.run;
+    if (r.states.rows() != 12 || r.states.cols() != r.t.size() || r.commands.cols() != r.t.size() ||
+        r.reference.cols() != r.t.size()) {
+      throw RunError(fmt::format("{}: inconsistent result for {}", png_path, lr.label));
+    }
+  }
+  if (runs.front().run->samples() == 0) {
+    throw RunError(fmt::format("{}: the first run ({}) has no samples", png_path, runs.front().label));
+  }
+  WriteFileAtomically(png_path, [&](const std::string& tmp) { RenderComparison(runs, tmp, title); });
 }
 
 }  // namespace rovbench

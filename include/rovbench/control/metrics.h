@@ -27,6 +27,7 @@ struct DofMetrics {
 struct ClosedLoopMetrics {
   std::array<DofMetrics, 6> dof;                   ///< x y z phi theta psi
   double position_iae = 0.0;                       ///< int ||e_xyz|| dt [m s]
+  double position_error_2norm = 0.0;               ///< sqrt(int ||e_xyz||^2 dt) [m s^0.5]
   double position_error_final = 0.0;               ///< ||e_xyz|| at the end [m]
   double effort_abs = 0.0;                         ///< int sum_j |u_j| dt [V s]
   double effort_sq = 0.0;                          ///< int sum_j u_j^2 dt [V^2 s]

@@ -3,6 +3,9 @@
 
 #include <string>
 
+#include <vector>
+
+#include "rovbench/sim/closed_loop.h"
 #include "rovbench/sim/simulator.h"
 
 namespace rovbench {
@@ -23,5 +26,18 @@ void PlotLinearVsNonlinear(const SimulationResult& nonlinear, const MatX& linear
 /// as `solid_label` and `dashed_label` (e.g. "closed loop" and "reference").
 void PlotWithOverlay(const SimulationResult& run, const MatX& overlay, const std::string& solid_label,
                      const std::string& dashed_label, const std::string& png_path, const std::string& title);
+
+/// One closed-loop run in a comparison plot.
+struct LabelledRun {
+  std::string label;
+  const ClosedLoopResult* run;
+};
+
+/// Several closed-loop runs of the same task overlaid, one colour per run (`rovbench compare`):
+/// x, y, z, phi, theta, psi with the reference dashed in black (from the first run), the body
+/// velocities u, v, w, r, and the command effort sum_j |u_j| [V] and the largest |u_j| [V].
+/// The runs may differ in length (a failed run is cut short). Written atomically.
+void PlotComparison(const std::vector<LabelledRun>& runs, const std::string& png_path,
+                    const std::string& title);
 
 }  // namespace rovbench
