@@ -31,6 +31,8 @@ rovbench_test(test_analysis
 rovbench_test(test_control
   control/allocation_test.cc
   control/controllers_test.cc
+  control/factory_test.cc
+  control/reference_test.cc
 )
 rovbench_test(test_io
   io/vehicle_yaml_test.cc
