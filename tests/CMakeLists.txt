@@ -38,7 +38,9 @@ rovbench_test(test_io
   io/vehicle_yaml_test.cc
   io/scenario_yaml_test.cc
   io/results_test.cc
+  io/comparison_report_test.cc
 )
+target_link_libraries(test_io PRIVATE nlohmann_json::nlohmann_json)
 rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_cli rovbench)

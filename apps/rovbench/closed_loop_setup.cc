@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "cli_util.h"
 #include "rovbench/io/vehicle_yaml.h"
 #include "rovbench/model/errors.h"
@@ -10,14 +13,16 @@ namespace rovbench::cli {
 
 void AddClosedLoopFlags(CLI::App* c, ClosedLoopFlags* f) {
   c->add_option("--vehicle", f->vehicle, "Vehicle file (YAML); default: the built-in benchmark ROV");
-  c->add_option("--scenario", f->scenario,
-                "Closed-loop scenario (YAML: reference, current, disturbance, noise, allocation, controllers); "
-                "the flags below override it");
+  c->add_option(
+      "--scenario", f->scenario,
+      "Closed-loop scenario (YAML: reference, current, disturbance, noise, allocation, controllers); "
+      "the flags below override it");
   f->target_opt = c->add_option("--target", f->target,
                                 "Set-point name=value over x,y,z,phi,theta,psi [m, rad] (default x=2,y=2)");
   c->add_flag("--decoupled", f->decoupled,
               "Reach --target by the decoupled manoeuvre of Fig. 1.3 instead of a step");
-  f->initial_opt = c->add_option("--initial", f->initial, "Initial state name=value over x..r (rest at the origin)");
+  f->initial_opt =
+      c->add_option("--initial", f->initial, "Initial state name=value over x..r (rest at the origin)");
   f->current_opt = c->add_option("--current", f->current, "Ocean current north,east,down [m/s]");
   f->allocation_opt =
       c->add_option("--allocation", f->allocation, "pseudoinverse (default), weighted, constrained");
@@ -51,25 +56,30 @@ std::unique_ptr<ClosedLoopSetup> BuildClosedLoopSetup(const ClosedLoopFlags& f) 
     Vec6 target = sc.reference.final_pose();
     if (f.target_opt->count() > 0) {
       const Vec12 t = ParseNamedStates(f.target, "--target");
-      if (!t.tail<6>().isZero(0.0)) throw InputError("--target: names x, y, z, phi, theta, psi only (a pose)");
+      if (!t.tail<6>().isZero(0.0))
+        throw InputError("--target: names x, y, z, phi, theta, psi only (a pose)");
       target = t.head<6>();
     }
-    sc.reference = f.decoupled ? ReferenceTrajectory::DecoupledManoeuvre(sc.initial_state.head<6>(), target, {})
-                               : ReferenceTrajectory::Setpoint(target);
+    sc.reference = f.decoupled
+                       ? ReferenceTrajectory::DecoupledManoeuvre(sc.initial_state.head<6>(), target, {})
+                       : ReferenceTrajectory::Setpoint(target);
   }
   ValidateClosedLoopScenario(sc, f.scenario.empty() ? "" : f.scenario);
   const Vec6 p = sc.reference.final_pose();
-  s->task = fmt::format("{} to x {:g}, y {:g}, z {:g} m, psi {:g} rad", sc.reference.kind(), p(0), p(1), p(2), p(5));
+  s->task = fmt::format("{} to x {:g}, y {:g}, z {:g} m, psi {:g} rad", sc.reference.kind(), p(0), p(1), p(2),
+                        std::remainder(p(5), 2.0 * std::numbers::pi));
   return s;
 }
 
-ControllerSpec ResolveController(const ControlScenario& file, const std::string& name, const std::string& preset) {
+ControllerSpec ResolveController(const ControlScenario& file, const std::string& name,
+                                 const std::string& preset) {
   for (const ControllerSpec& c : file.controllers) {
     if (ControllerLabel(c) == name) {
       if (!preset.empty()) {
-        throw InputError(fmt::format("--preset: '{}' names a controller of the scenario file, which sets its own "
-                                     "preset",
-                                     name));
+        throw InputError(
+            fmt::format("--preset: '{}' names a controller of the scenario file, which sets its own "
+                        "preset",
+                        name));
       }
       return c;
     }

@@ -20,6 +20,12 @@ std::string Cell(double v, const char* fmt_spec = "{:.4g}") {
   return fmt::format(fmt::runtime(fmt_spec), v);
 }
 
+// Settling time or overshoot; "-" where the degree of freedom ends where it started (no step).
+std::string StepCell(const DofMetrics& d, bool settling) {
+  if (!d.has_step) return "-";
+  return settling ? Cell(d.settling_time_s, "{:.1f}") : Cell(d.overshoot_pct, "{:.2f}");
+}
+
 struct Column {
   const char* header;
   std::string (*value)(const ComparisonRun&);
@@ -30,14 +36,10 @@ const std::vector<Column>& HeadlineColumns() {
   static const std::vector<Column> cols{
       {"||e_xyz||_2 [m s^.5]", [](const ComparisonRun& r) { return Cell(r.metrics.position_error_2norm); }},
       {"IAE_xyz [m s]", [](const ComparisonRun& r) { return Cell(r.metrics.position_iae); }},
-      {"settle x [s]",
-       [](const ComparisonRun& r) { return Cell(r.metrics.dof[0].settling_time_s, "{:.1f}"); }},
-      {"settle y [s]",
-       [](const ComparisonRun& r) { return Cell(r.metrics.dof[1].settling_time_s, "{:.1f}"); }},
-      {"overshoot x [%]",
-       [](const ComparisonRun& r) { return Cell(r.metrics.dof[0].overshoot_pct, "{:.2f}"); }},
-      {"overshoot y [%]",
-       [](const ComparisonRun& r) { return Cell(r.metrics.dof[1].overshoot_pct, "{:.2f}"); }},
+      {"settle x [s]", [](const ComparisonRun& r) { return StepCell(r.metrics.dof[0], true); }},
+      {"settle y [s]", [](const ComparisonRun& r) { return StepCell(r.metrics.dof[1], true); }},
+      {"overshoot x [%]", [](const ComparisonRun& r) { return StepCell(r.metrics.dof[0], false); }},
+      {"overshoot y [%]", [](const ComparisonRun& r) { return StepCell(r.metrics.dof[1], false); }},
       {"final ||e_xyz|| [m]",
        [](const ComparisonRun& r) { return Cell(r.metrics.position_error_final, "{:.3g}"); }},
       {"ss error z [m]",
