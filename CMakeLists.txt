@@ -51,6 +51,7 @@ add_library(rovbench_core
   src/analysis/time_response.cc
   src/analysis/report.cc
   src/control/allocation.cc
+  src/control/backstepping_book.cc
   src/control/controllers.cc
   src/control/factory.cc
   src/control/metrics.cc

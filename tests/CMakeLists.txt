@@ -30,6 +30,7 @@ rovbench_test(test_analysis
 )
 rovbench_test(test_control
   control/allocation_test.cc
+  control/backstepping_book_test.cc
   control/controllers_test.cc
   control/factory_test.cc
   control/reference_test.cc

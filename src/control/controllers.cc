@@ -7,6 +7,7 @@
 #include <numbers>
 #include <unsupported/Eigen/AutoDiff>
 
+#include "kinematics_inverse.h"
 #include "rovbench/model/errors.h"
 
 namespace rovbench {
@@ -18,27 +19,7 @@ double WrapAngle(double a) {
   return a;
 }
 
-template <typename S>
-Mat3T<S> EulerRateInverse(const Vec3T<S>& e) {
-  // T_theta^-1 (Eq. 4.13): defined everywhere, unlike T_theta itself.
-  using std::cos;
-  using std::sin;
-  const S cf = cos(e(0)), sf = sin(e(0)), ct = cos(e(1)), st = sin(e(1));
-  Mat3T<S> m;
-  m << S(1), S(0), -st,   //
-      S(0), cf, ct * sf,  //
-      S(0), -sf, ct * cf;
-  return m;
-}
-
-template <typename S>
-Mat6T<S> KinematicsInverse(const Vec6T<S>& eta) {
-  const Vec3T<S> e = eta.template tail<3>();
-  Mat6T<S> j = Mat6T<S>::Zero();
-  j.template topLeftCorner<3, 3>() = RotationBodyToNed<S>(e).transpose();
-  j.template bottomRightCorner<3, 3>() = EulerRateInverse<S>(e);
-  return j;
-}
+using control_detail::KinematicsInverse;
 
 }  // namespace
 

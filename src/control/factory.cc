@@ -5,6 +5,7 @@
 #include <cmath>
 #include <utility>
 
+#include "rovbench/control/backstepping_book.h"
 #include "rovbench/control/controllers.h"
 #include "rovbench/model/errors.h"
 
@@ -36,13 +37,19 @@ struct PdSlots {
   PdGravityGains g;
   std::vector<GainSlot> slots() { return {{"kp", "N/m, N m/rad", &g.kp}, {"kd", "N s/m, N m s/rad", &g.kd}}; }
 };
+struct BookBackSlots {
+  BacksteppingBookGains g;
+  std::vector<GainSlot> slots() {
+    return {{"k", "-", &g.k}, {"lambda", "1/s", &g.lambda}, {"epsilon", "m/s, rad/s", nullptr, &g.epsilon}};
+  }
+};
 struct BackSlots {
   BacksteppingGains g;
   std::vector<GainSlot> slots() { return {{"k1", "1/s", &g.k1}, {"k2", "N s/m, N m s/rad", &g.k2}}; }
 };
 
 const std::vector<std::string>& Types() {
-  static const std::vector<std::string> t{"pid-p", "pd-gravity", "backstepping"};
+  static const std::vector<std::string> t{"pid-p", "pd-gravity", "backstepping", "backstepping-book"};
   return t;
 }
 
@@ -63,13 +70,17 @@ void WithSlots(const std::string& type, F f) {
   } else if (type == "pd-gravity") {
     PdSlots s;
     f(s.slots());
+  } else if (type == "backstepping-book") {
+    BookBackSlots s;
+    f(s.slots());
   } else {
     BackSlots s;
     f(s.slots());
   }
 }
 
-void Assign(const std::string& type, std::vector<GainSlot> slots, const std::string& gain, const VecX& value) {
+void Assign(const std::string& type, std::vector<GainSlot> slots, const std::string& gain,
+            const VecX& value) {
   const auto it = std::find_if(slots.begin(), slots.end(), [&](const GainSlot& s) { return gain == s.name; });
   if (it == slots.end()) {
     std::vector<std::string> names;
@@ -79,13 +90,14 @@ void Assign(const std::string& type, std::vector<GainSlot> slots, const std::str
   }
   for (Eigen::Index i = 0; i < value.size(); ++i) {
     if (!std::isfinite(value(i)) || value(i) < 0.0) {
-      throw InputError(fmt::format("gain '{}' of controller '{}': must be finite and >= 0, got {}", gain, type,
-                                   value(i)));
+      throw InputError(
+          fmt::format("gain '{}' of controller '{}': must be finite and >= 0, got {}", gain, type, value(i)));
     }
   }
   if (it->scalar != nullptr) {
-    if (value.size() != 1) throw InputError(fmt::format("gain '{}' of controller '{}': takes one number", gain, type));
-    if (gain == "integral_limit" && value(0) == 0.0)
+    if (value.size() != 1)
+      throw InputError(fmt::format("gain '{}' of controller '{}': takes one number", gain, type));
+    if ((gain == "integral_limit" || gain == "epsilon") && value(0) == 0.0)
       throw InputError(fmt::format("gain '{}' of controller '{}': must be > 0", gain, type));
     *it->scalar = value(0);
     return;
@@ -95,8 +107,9 @@ void Assign(const std::string& type, std::vector<GainSlot> slots, const std::str
   } else if (value.size() == 6) {
     *it->vec = value;
   } else {
-    throw InputError(fmt::format("gain '{}' of controller '{}': takes 1 number (every degree of freedom) or 6, got {}",
-                                 gain, type, value.size()));
+    throw InputError(
+        fmt::format("gain '{}' of controller '{}': takes 1 number (every degree of freedom) or 6, got {}",
+                    gain, type, value.size()));
   }
 }
 
@@ -104,8 +117,8 @@ std::string Preset(const ControllerSpec& spec) {
   const std::vector<std::string> presets = ControllerPresets(spec.type);
   if (spec.preset.empty() || spec.preset == "default") return presets.front();
   if (std::find(presets.begin(), presets.end(), spec.preset) == presets.end()) {
-    throw InputError(fmt::format("unknown preset '{}' for controller '{}' (known: {})", spec.preset, spec.type,
-                                 fmt::join(presets, ", ")));
+    throw InputError(fmt::format("unknown preset '{}' for controller '{}' (known: {})", spec.preset,
+                                 spec.type, fmt::join(presets, ", ")));
   }
   return spec.preset;
 }
@@ -123,6 +136,8 @@ std::vector<std::string> ControllerPresets(const std::string& type) {
   RequireType(type);
   if (type == "pid-p") return {"tuned", "book"};
   if (type == "pd-gravity") return {"book"};
+  // The book's laws come in three sets; the book simulates station keeping (Sect. 4.4.4).
+  if (type == "backstepping-book") return {"book", "horizontal", "vertical"};
   return {"default"};
 }
 
@@ -159,6 +174,14 @@ std::unique_ptr<Controller> MakeController(const ControllerSpec& spec, const Mod
     PdSlots s;
     ApplyOverrides(spec, s);
     return std::make_unique<PdGravityController>(model, s.g);
+  }
+  if (spec.type == "backstepping-book") {
+    BookBackSlots s;
+    s.g.plane = preset == "horizontal" ? BacksteppingBookPlane::Horizontal
+                : preset == "vertical" ? BacksteppingBookPlane::Vertical
+                                       : BacksteppingBookPlane::StationKeeping;
+    ApplyOverrides(spec, s);
+    return std::make_unique<BacksteppingBookController>(model, s.g);
   }
   BackSlots s;
   ApplyOverrides(spec, s);

@@ -217,6 +217,7 @@ ControlScenario ControlFromCtx(const Ctx& root, int n) {
                  "current_ned_m_s", "disturbance", "noise", "allocation", "controllers"});
   ControlScenario out;
   ClosedLoopScenario& s = out.scenario;
+  s.reference = ReferenceTrajectory::Setpoint((Vec6() << 2, 2, 0, 0, 0, 0).finished());  // the book's task
   if (root.Has("duration_s")) s.duration_s = root.Child("duration_s").Number();
   if (root.Has("control_period_s")) s.control_period_s = root.Child("control_period_s").Number();
   if (root.Has("plant_substeps")) {

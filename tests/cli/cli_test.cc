@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "rovbench/io/results.h"
 #include "rovbench/io/vehicle_yaml.h"
 #include "test_util.h"
@@ -179,6 +181,87 @@ TEST_F(Cli, ControlRunsTheBooksTaskAndLogsTheReference) {
   EXPECT_GT(fs::file_size(Path("bs.png")), 10000u);
 }
 
+TEST_F(Cli, ControlRunsAScenarioFileAndItsLabelledControllers) {
+  const std::string sc = Write("task.yaml", R"(duration_s: 60
+reference:
+  decoupled: {target: {x: 1, y: 1, z: 0.5}}
+controllers:
+  - {type: pid-p, preset: book, label: book-no-integral, gains: {outer_ki: 0}}
+)");
+  const CmdResult r =
+      Rovbench("control --scenario " + sc + " --controller book-no-integral --out " + Path("r.csv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("controller  book-no-integral"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("task        decoupled to x 1, y 1, z 0.5 m"), std::string::npos) << r.output;
+  const SimulationResult res = ReadResultCsv(Path("r.csv"));
+  EXPECT_NEAR(res.t(res.samples() - 1), 60.0, 1e-9);
+  // A flag overrides the file: --target replaces the manoeuvre by a set-point.
+  const CmdResult s = Rovbench("control --scenario " + sc + " --target x=1 --duration 5 --preset book");
+  ASSERT_EQ(s.status, 0) << s.output;
+  EXPECT_NE(s.output.find("controller  pid-p:book"), std::string::npos) << s.output;
+  EXPECT_NE(s.output.find("task        setpoint to x 1, y 0, z 0 m"), std::string::npos) << s.output;
+}
+
+TEST_F(Cli, CompareRunsEveryControllerInEachFormat) {
+  const CmdResult text = Rovbench("compare --duration 60 --plot " + Path("all.png"));
+  ASSERT_EQ(text.status, 0) << text.output;
+  for (const std::string type : {"pid-p", "pd-gravity", "backstepping", "backstepping-book"}) {
+    EXPECT_NE(text.output.find("\n" + type + " "), std::string::npos) << type << "\n" << text.output;
+  }
+  EXPECT_GT(fs::file_size(Path("all.png")), 20000u);
+
+  const CmdResult csv = Rovbench("compare --duration 30 --format csv --controllers pid-p,pd-gravity --out " +
+                                 Path("t.csv") + " --quiet");
+  ASSERT_EQ(csv.status, 0) << csv.output;
+  EXPECT_TRUE(csv.output.empty()) << csv.output;
+  std::ifstream in(Path("t.csv"));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[1].rfind("pid-p,ok,", 0), 0u) << lines[1];
+  EXPECT_EQ(lines[2].rfind("pd-gravity,ok,", 0), 0u) << lines[2];
+
+  const CmdResult json = Rovbench("compare --duration 10 --format json --controllers backstepping");
+  ASSERT_EQ(json.status, 0) << json.output;
+  const auto j = nlohmann::json::parse(json.output);
+  EXPECT_EQ(j["runs"][0]["controller"], "backstepping");
+  EXPECT_TRUE(j["runs"][0]["ok"].get<bool>());
+}
+
+TEST_F(Cli, CompareUsesTheScenariosControllersAndReportsFailures) {
+  // A gain of 1e308 overflows the wrench to infinity at the first sample: that run fails with
+  // the harness's message (nothing reaches the thrusters), the others still complete, and the
+  // exit status is 0 because the table is the result. No reference: the book's x_d = y_d = 2 m.
+  const std::string sc = Write("c.yaml", R"(duration_s: 40
+controllers:
+  - {type: pd-gravity}
+  - {type: pd-gravity, label: wild, gains: {kp: 1.0e308}}
+)");
+  const CmdResult r = Rovbench("compare --scenario " + sc + " --format markdown");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("| pd-gravity |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("- wild failed: controller 'pd-gravity' returned a non-finite wrench at t = 0 s"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("setpoint to x 2, y 2, z 0 m"), std::string::npos) << r.output;
+}
+
+TEST_F(Cli, CompareBadInputExitsWith2) {
+  const std::vector<BadCase> cases = {
+      {"compare --format xml", "--format: unknown format 'xml'"},
+      {"compare --controllers pid-p,lqr", "unknown controller 'lqr'"},
+      {"compare --controllers pid-p,,pd-gravity", "--controllers: empty entry"},
+      {"compare --controllers pid-p,pid-p", "'pid-p' is listed twice"},
+      {"compare --plot " + Path("p.jpg"), "--plot"},
+  };
+  for (const BadCase& c : cases) {
+    const CmdResult r = Rovbench(c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.fragment), std::string::npos) << c.args << "\n" << r.output;
+  }
+  EXPECT_EQ(FileCount(), 0);
+}
+
 TEST_F(Cli, ControlBadInputExitsWith2) {
   const std::vector<BadCase> cases = {
       {"control --controller lqr", "unknown controller 'lqr'"},
@@ -188,13 +271,20 @@ TEST_F(Cli, ControlBadInputExitsWith2) {
       {"control --current 0.2", "expected 3"},
       {"control --allocation magic", "magic"},
       {"control --out " + Path("o.txt"), "--out"},
+      {"control --preset fast", "unknown preset 'fast' for controller 'pid-p' (known: tuned, book)"},
+      {"control --scenario " + Path("none.yaml"), "none.yaml"},
+      {"control --scenario " + Write("bad.yaml", "controllers:\n  - {type: pid-p, gains: {kq: 1}}\n"),
+       "bad.yaml:2: controllers[0].gains.kq: unknown gain 'kq'"},
+      {"control --scenario " + Write("lbl.yaml", "controllers:\n  - {type: pd-gravity, label: mine}\n") +
+           " --controller mine --preset book",
+       "--preset: 'mine' names a controller of the scenario file"},
   };
   for (const BadCase& c : cases) {
     const CmdResult r = Rovbench(c.args);
     EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.fragment), std::string::npos) << c.args << "\n" << r.output;
   }
-  EXPECT_EQ(FileCount(), 0);
+  EXPECT_EQ(FileCount(), 2);  // the two scenario files written above, no output
 }
 
 }  // namespace

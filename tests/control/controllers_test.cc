@@ -35,7 +35,7 @@ ClosedLoopResult RunLoop(Controller& c, const ClosedLoopScenario& sc,
 }
 
 TEST(Controllers, EveryDefaultControllerReachesTheBooksTarget) {
-  for (const std::string name : {"pid-p", "pd-gravity", "backstepping"}) {
+  for (const std::string& name : ControllerTypes()) {
     const auto c = MakeController(name, Bench());
     const ClosedLoopResult r = RunLoop(*c, BookTask());
     const ClosedLoopMetrics m = ComputeMetrics(r, 0.01);

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "rovbench/control/controllers.h"
 #include "rovbench/model/errors.h"
 #include "test_util.h"
@@ -58,6 +60,28 @@ TEST(Factory, PresetsGiveTheDocumentedGains) {
   PidPController tuned(Bench(), PidPGains::Tuned(Bench()));
   EXPECT_TRUE(test::Near(TauAt(*MakeController("pid-p", Bench())), TauAt(tuned), 0.0));
   EXPECT_GT((TauAt(direct) - TauAt(tuned)).norm(), 1.0);  // the presets differ where it shows
+}
+
+TEST(Factory, BookBacksteppingPresetsChooseThePlane) {
+  // Station keeping acts on u, v, w, r; the horizontal laws on u, v, r; the vertical on u, w, q.
+  const std::vector<std::pair<std::string, std::vector<int>>> cases = {
+      {"book", {0, 1, 2, 5}}, {"horizontal", {0, 1, 5}}, {"vertical", {0, 2, 4}}};
+  for (const auto& [preset, dofs] : cases) {
+    ControllerSpec spec;
+    spec.type = "backstepping-book";
+    spec.preset = preset;
+    const Vec6 tau = TauAt(*MakeController(spec, Bench()));
+    for (int i = 0; i < 6; ++i) {
+      const bool acts = std::find(dofs.begin(), dofs.end(), i) != dofs.end();
+      EXPECT_EQ(tau(i) != 0.0, acts) << preset << " dof " << i << " tau " << tau.transpose();
+    }
+  }
+  ControllerSpec bad;
+  bad.type = "backstepping-book";
+  bad.gains = {{"epsilon", VecX::Constant(1, 0.0)}};
+  EXPECT_NE(ErrorOf(bad).find("gain 'epsilon' of controller 'backstepping-book': must be > 0"),
+            std::string::npos)
+      << ErrorOf(bad);
 }
 
 TEST(Factory, OverridesReplaceOneGainOrOneDof) {

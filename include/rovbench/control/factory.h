@@ -17,7 +17,8 @@ struct ControllerSpec {
   std::string type = "pid-p";
   /// A named gain set; "" or "default" is the type's default. pid-p: "tuned" (default), "book"
   /// (Sect. 4.2, unstable: MODEL_NOTES.md item 10); pd-gravity: "book"; backstepping: "default";
-  /// backstepping-book: "book".
+  /// backstepping-book: "book" (station keeping, Eqs. 4.23, 4.25-4.27, as simulated in Sect. 4.4.4),
+  /// "horizontal" (Eqs. 4.28-4.30), "vertical" (Eqs. 4.31-4.33).
   std::string preset;
   /// Gains replacing the preset's, by name (ControllerGainNames). A vector gain takes 1 value (every
   /// degree of freedom) or 6 (x/u, y/v, z/w, phi/p, theta/q, psi/r); a scalar gain takes 1.

@@ -27,9 +27,9 @@ struct ControlScenario {
   std::vector<ControllerSpec> controllers;  ///< empty when the file names none
 };
 
-/// Parses and validates a closed-loop scenario for a vehicle with `thruster_count` thrusters.
-/// Every controller's type, preset and gains are checked here, so that a bad one is reported with
-/// its line. Errors are InputError "source:line: key: message".
+/// Parses and validates a closed-loop scenario (without a `reference`, the book's x_d = y_d = 2 m) for a
+/// vehicle with `thruster_count` thrusters. Every controller's type, preset and gains are checked here, so
+/// that a bad one is reported with its line. Errors are InputError "source:line: key: message".
 ControlScenario ControlScenarioFromYaml(const std::string& text, int thruster_count,
                                         const std::string& source = "<string>");
 ControlScenario LoadControlScenario(const std::string& path, int thruster_count);
