@@ -116,6 +116,7 @@ void BM_ControllerUpdate(benchmark::State& st, const std::string& name) {
 BENCHMARK_CAPTURE(BM_ControllerUpdate, pid - p, std::string("pid-p"));
 BENCHMARK_CAPTURE(BM_ControllerUpdate, pd - gravity, std::string("pd-gravity"));
 BENCHMARK_CAPTURE(BM_ControllerUpdate, backstepping, std::string("backstepping"));
+BENCHMARK_CAPTURE(BM_ControllerUpdate, backstepping - book, std::string("backstepping-book"));
 
 void BM_Allocate(benchmark::State& st, AllocationMethod m) {
   const Allocator a(Bench(), m);
@@ -136,12 +137,26 @@ void BM_ClosedLoop300s_PidP(benchmark::State& st) {
   const Allocator a(Bench(), AllocationMethod::PseudoInverse);
   ClosedLoopScenario sc;
   sc.reference = ReferenceTrajectory::Setpoint((Vec6() << 2, 2, 0, 0, 0, 0).finished());
+  ClosedLoopResult r;  // reused, as a Monte Carlo loop does
+  for (auto _ : st) {
+    RunClosedLoop(Bench(), *c, a, sc, &r);
+    benchmark::DoNotOptimize(r.states.data());
+  }
+}
+BENCHMARK(BM_ClosedLoop300s_PidP)->Unit(benchmark::kMillisecond);
+
+// The same with a fresh 8.9 MB log per run: the cost of first touching it.
+void BM_ClosedLoop300s_PidP_FreshResult(benchmark::State& st) {
+  const auto c = MakeController("pid-p", Bench());
+  const Allocator a(Bench(), AllocationMethod::PseudoInverse);
+  ClosedLoopScenario sc;
+  sc.reference = ReferenceTrajectory::Setpoint((Vec6() << 2, 2, 0, 0, 0, 0).finished());
   for (auto _ : st) {
     ClosedLoopResult r = RunClosedLoop(Bench(), *c, a, sc);
     benchmark::DoNotOptimize(r.states.data());
   }
 }
-BENCHMARK(BM_ClosedLoop300s_PidP)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClosedLoop300s_PidP_FreshResult)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rovbench

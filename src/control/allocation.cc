@@ -266,6 +266,12 @@ Allocator::Allocator(const Model& model, AllocationMethod method, const VecX& we
 }
 
 AllocationResult Allocator::Allocate(const Vec6& tau) const {
+  AllocationResult r;
+  Allocate(tau, &r);
+  return r;
+}
+
+void Allocator::Allocate(const Vec6& tau, AllocationResult* out) const {
   for (int i = 0; i < 6; ++i) {
     if (!std::isfinite(tau(i))) {
       throw RunError(fmt::format("thrust allocation: demanded wrench tau[{}] ({}) is not finite ({})", i,
@@ -276,25 +282,30 @@ AllocationResult Allocator::Allocate(const Vec6& tau) const {
   const VecX& lo = model_->vehicle.command_min_V;
   const VecX& hi = model_->vehicle.command_max_V;
 
-  AllocationResult r;
-  VecX unclipped = inverse_ * tau;
-  if (!unclipped.allFinite()) {
+  AllocationResult& r = *out;
+  VecX& u = r.command_V;
+  u.resize(inverse_.rows());  // a no-op when the caller reuses `out`: no heap traffic per sample
+  u.noalias() = inverse_ * tau;
+  if (!u.allFinite()) {
     // A finite but enormous demand (~1e308) overflows the product to inf - inf = NaN; scaled, it
     // overflows at most to +-inf, which clips to a limit like any other oversized command.
     const double scale = tau.cwiseAbs().maxCoeff();
-    unclipped = (inverse_ * (tau / scale)) * scale;
+    u.noalias() = inverse_ * (tau / scale);
+    u *= scale;
   }
-  r.command_V = unclipped.cwiseMax(lo).cwiseMin(hi);
+  bool clipped = false;
+  for (Eigen::Index j = 0; j < u.size(); ++j) {
+    const double c = std::clamp(u(j), lo(j), hi(j));
+    clipped = clipped || c != u(j);
+    u(j) = c;
+  }
   // Within the limits, the pseudoinverse command already is the exact optimum the regularised QP
   // only approximates (least squares, minimum norm among the least-squares commands): keep it.
-  if (method_ == AllocationMethod::Constrained && r.command_V != unclipped) {
-    r.command_V = ConstrainedCommand(a, tau, lo, hi, r.command_V);
-  }
-  r.delivered = a * r.command_V;
+  if (method_ == AllocationMethod::Constrained && clipped) u = ConstrainedCommand(a, tau, lo, hi, u);
+  r.delivered.noalias() = a * u;
   r.unmet = tau - r.delivered;
-  r.saturated = ((r.command_V - lo).array() <= kSaturationTolerance).any() ||
-                ((hi - r.command_V).array() <= kSaturationTolerance).any();
-  return r;
+  r.saturated =
+      ((u - lo).array() <= kSaturationTolerance).any() || ((hi - u).array() <= kSaturationTolerance).any();
 }
 
 }  // namespace rovbench

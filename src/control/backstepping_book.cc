@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "kinematics_inverse.h"
+#include "kinematics.h"
 #include "rovbench/control/allocation.h"
 #include "rovbench/model/errors.h"
 

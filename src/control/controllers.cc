@@ -7,7 +7,7 @@
 #include <numbers>
 #include <unsupported/Eigen/AutoDiff>
 
-#include "kinematics_inverse.h"
+#include "kinematics.h"
 #include "rovbench/model/errors.h"
 
 namespace rovbench {
@@ -15,8 +15,9 @@ namespace rovbench {
 namespace {
 
 double WrapAngle(double a) {
-  a = std::remainder(a, 2.0 * std::numbers::pi);  // (-pi, pi]
-  return a;
+  // Errors are almost always inside (-pi, pi] already: std::remainder costs ~20 ns, the test ~1.
+  if (a > -std::numbers::pi && a <= std::numbers::pi) return a;
+  return std::remainder(a, 2.0 * std::numbers::pi);  // [-pi, pi]
 }
 
 using control_detail::KinematicsInverse;
@@ -83,7 +84,7 @@ void PidPController::Reset() {
   hold_integral_ = false;
 }
 
-void PidPController::OnSaturation(const Vec6& unmet) { hold_integral_ = unmet.norm() > 1e-9; }
+void PidPController::OnSaturation(const Vec6& unmet) { hold_integral_ = unmet.squaredNorm() > 1e-18; }
 
 Vec6 PidPController::Update(double, double dt, const Vec12& x, const Reference& ref) {
   const Vec6 eta = x.head<6>(), nu = x.tail<6>();
@@ -97,11 +98,13 @@ Vec6 PidPController::Update(double, double dt, const Vec12& x, const Reference& 
       }
     }
   }
-  const Vec6 eta_dot = KinematicsMatrix<double>(eta) * nu;
+  const control_detail::Attitude att(eta);
+  const Mat3 R = att.R();
+  const Vec6 eta_dot = control_detail::EarthRates(att, R, nu);
   const Vec6 eta_dot_c = ref.eta_dot + gains_.outer_kp.cwiseProduct(e) +
                          gains_.outer_ki.cwiseProduct(integral_) -
                          gains_.outer_kd.cwiseProduct(eta_dot - ref.eta_dot);
-  const Vec6 nu_c = KinematicsInverse<double>(eta) * eta_dot_c;
+  const Vec6 nu_c = control_detail::BodyRates(att, R, eta_dot_c);
   return gains_.inner_kp.cwiseProduct(nu_c - nu);
 }
 

@@ -40,12 +40,22 @@ void ValidateClosedLoopScenario(const ClosedLoopScenario& s, const std::string& 
 
 ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const Allocator& allocator,
                                const ClosedLoopScenario& sc) {
+  ClosedLoopResult r;
+  RunClosedLoop(model, controller, allocator, sc, &r);
+  return r;
+}
+
+void RunClosedLoop(const Model& model, Controller& controller, const Allocator& allocator,
+                   const ClosedLoopScenario& sc, ClosedLoopResult* out) {
   ValidateClosedLoopScenario(sc);
   const auto wall0 = std::chrono::steady_clock::now();
   const double Ts = sc.control_period_s;
   const auto N = static_cast<Eigen::Index>(std::floor(sc.duration_s / Ts * (1.0 + 1e-12))) + 1;
   const int n = model.vehicle.thruster_count();
-  ClosedLoopResult r;
+  ClosedLoopResult& r = *out;
+  r.saturated_samples = 0;
+  // No-ops when `out` is reused for the same task: a fresh 300 s log is 8.9 MB, and first-touch
+  // page faults on it cost more than the whole simulation (BM_ClosedLoop300s_PidP_FreshResult).
   r.t.resize(N);
   r.states.resize(12, N);
   r.commands.resize(n, N);
@@ -63,12 +73,20 @@ ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const
   Vec6 tau_thrust = Vec6::Zero();
   const Environment& env = sc.environment;
   const Disturbance& dist = env.disturbance;
+  // A disturbance that is fixed in the body frame (or absent) is added once per sample, not in each
+  // of the four RK4 stages.
+  const bool fixed_disturbance =
+      dist.kind == Disturbance::Kind::None ||
+      (dist.kind == Disturbance::Kind::Constant && dist.frame == Disturbance::Frame::Body);
+  const Vec6 fixed_wrench = fixed_disturbance ? DisturbanceBodyWrench(dist, 0.0, Vec6::Zero()) : Vec6::Zero();
   auto rhs = [&](const State& xs, State& dxs, double t) {
     const Eigen::Map<const Vec12> xv(xs.data());
     CheckEulerSingularity(model, t, xv(4));
-    const Vec6 tau = tau_thrust + DisturbanceBodyWrench(dist, t, xv.head<6>());
+    const Vec6 tau =
+        fixed_disturbance ? tau_thrust : Vec6(tau_thrust + DisturbanceBodyWrench(dist, t, xv.head<6>()));
     Eigen::Map<Vec12>(dxs.data()) = StateDerivative<double>(model, Vec12(xv), tau, env.current_ned_m_s);
   };
+  AllocationResult a;
   boost::numeric::odeint::runge_kutta4<State> rk4;
   const double h = Ts / sc.plant_substeps;
 
@@ -94,9 +112,9 @@ ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const
                         controller.name(), t, i + 1, tau(i)));
       }
     }
-    const AllocationResult a = allocator.Allocate(tau);
+    allocator.Allocate(tau, &a);
     controller.OnSaturation(a.unmet);
-    tau_thrust = a.delivered;
+    tau_thrust = a.delivered + fixed_wrench;
     r.t(k) = t;
     r.states.col(k) = xk;
     r.commands.col(k) = a.command_V;
@@ -109,7 +127,6 @@ ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const
     }
   }
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return r;
 }
 
 }  // namespace rovbench

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <cmath>
 
 #include "rovbench/control/factory.h"
@@ -206,6 +207,37 @@ TEST(Controllers, MeasurementNoiseIsSeededAndDeterministic) {
   sc.noise_seed = 2;
   const ClosedLoopResult d = RunLoop(*c, sc);
   EXPECT_GT((a.states - d.states).norm(), 0.0);
+}
+
+}  // namespace
+}  // namespace rovbench
+
+namespace rovbench {
+namespace {
+
+TEST(Controllers, PidPUpdateEqualsTheCascadeWrittenWithJAndItsInverse) {
+  // The update shares one set of sines and cosines between J and J^-1 (for speed); it must equal
+  // the cascade written with the model's J(eta) (Eq. 1.25) and a numerical inverse.
+  PidPGains g = PidPGains::Tuned(MakeModel(BenchmarkVehicle()));
+  g.outer_kd.setConstant(0.3);  // exercise the derivative path too
+  static const Model model = MakeModel(BenchmarkVehicle());
+  for (int trial = 0; trial < 50; ++trial) {
+    PidPController c(model, g);
+    const Vec12 x = test::RandomState();
+    Reference ref;
+    for (int i = 0; i < 6; ++i) {
+      ref.eta(i) = x(i) + test::Uniform(-0.5, 0.5);
+      ref.eta_dot(i) = test::Uniform(-0.1, 0.1);
+    }
+    const Vec6 tau = c.Update(0.0, 0.0, x, ref);  // dt = 0: no integral yet
+    const Mat6 J = KinematicsMatrix<double>(Vec6(x.head<6>()));
+    const Vec6 e = PoseError(ref.eta, x.head<6>());
+    const Vec6 eta_dot_c =
+        ref.eta_dot + g.outer_kp.cwiseProduct(e) - g.outer_kd.cwiseProduct(J * x.tail<6>() - ref.eta_dot);
+    const Vec6 expected = g.inner_kp.cwiseProduct(Vec6(J.inverse() * eta_dot_c) - x.tail<6>());
+    // Rounding of J^-1 at |theta| <= 1.2 rad (cond(J) <= ~10): 1e-12 relative to the wrench.
+    EXPECT_TRUE(test::Near(tau, expected, 1e-12 * expected.norm() + 1e-12)) << "trial " << trial;
+  }
 }
 
 }  // namespace

@@ -40,6 +40,9 @@ class Allocator {
   /// Throws RunError naming the entry if tau is not finite: a non-finite demand never reaches
   /// the thrusters.
   AllocationResult Allocate(const Vec6& tau) const;
+  /// The same into `out`, reusing its command vector (no allocation once sized: the closed loop's
+  /// per-sample form).
+  void Allocate(const Vec6& tau, AllocationResult* out) const;
 
   AllocationMethod method() const { return method_; }
   const MatX& inverse() const { return inverse_; }  ///< n x 6 (pseudo- or weighted inverse of T F_T)

@@ -49,5 +49,9 @@ void ValidateClosedLoopScenario(const ClosedLoopScenario& scenario, const std::s
 /// are singular; InputError for an inconsistent scenario.
 ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const Allocator& allocator,
                                const ClosedLoopScenario& scenario);
+/// The same into `out`, reusing its storage when it already has the run's size (Monte Carlo loops:
+/// first-touch page faults on a fresh 300 s log cost as much as the simulation).
+void RunClosedLoop(const Model& model, Controller& controller, const Allocator& allocator,
+                   const ClosedLoopScenario& scenario, ClosedLoopResult* out);
 
 }  // namespace rovbench
