@@ -11,3 +11,4 @@ controllers:
   - {type: pid-p, preset: book, label: pid-p-book}
   - {type: pd-gravity}
   - {type: backstepping}
+  - {type: backstepping-book}

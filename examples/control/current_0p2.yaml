@@ -9,3 +9,4 @@ controllers:
   - {type: pd-gravity}
   - {type: pd-gravity, label: pd-stiff, gains: {kp: [1.2, 1.2, 1.2, 10, 10, 10], kd: [0.75, 0.75, 0.75, 5, 5, 5]}}
   - {type: backstepping}
+  - {type: backstepping-book}
