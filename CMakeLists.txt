@@ -34,6 +34,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 pkg_check_modules(DLIB REQUIRED IMPORTED_TARGET dlib-1)
+find_library(ALGLIB_LIBRARY alglib REQUIRED)
+find_path(ALGLIB_INCLUDE_DIR libalglib/optimization.h REQUIRED)
 
 # Model, simulation and analysis: no file formats, no plotting.
 add_library(rovbench_core
@@ -55,6 +57,8 @@ add_library(rovbench_core
   src/control/controllers.cc
   src/control/factory.cc
   src/control/metrics.cc
+  src/control/mpc.cc
+  src/control/mpc_controllers.cc
   src/control/reference.cc
   src/sim/closed_loop.cc
 )
@@ -62,7 +66,8 @@ add_library(rovbench::core ALIAS rovbench_core)
 target_include_directories(rovbench_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 find_library(SLICOT_LIBRARY slicot REQUIRED)
 find_package(LAPACK REQUIRED)
-target_link_libraries(rovbench_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt PRIVATE ${SLICOT_LIBRARY} LAPACK::LAPACK gfortran PkgConfig::DLIB)
+target_link_libraries(rovbench_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt PRIVATE ${SLICOT_LIBRARY} LAPACK::LAPACK gfortran PkgConfig::DLIB ${ALGLIB_LIBRARY})
+target_include_directories(rovbench_core PRIVATE ${ALGLIB_INCLUDE_DIR})
 
 # File formats and plots.
 add_library(rovbench_io

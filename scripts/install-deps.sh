@@ -16,7 +16,9 @@ PACKAGES=(
   libplplot-dev plplot-driver-cairo   # PNG plots
   libgtest-dev libgmock-dev           # unit tests
   libbenchmark-dev     # make bench
-  libdlib-dev          # box-constrained QP of the thrust allocation
+  libdlib-dev          # box-constrained QP of the thrust allocation and the MPC
+  libfuzzylite-dev     # fuzzy-logic controllers (.fll rule bases)
+  libalglib-dev        # QP solver of the model predictive controllers (minqp)
 )
 
 missing=()

@@ -33,6 +33,7 @@ rovbench_test(test_control
   control/backstepping_book_test.cc
   control/controllers_test.cc
   control/factory_test.cc
+  control/mpc_test.cc
   control/reference_test.cc
 )
 rovbench_test(test_io

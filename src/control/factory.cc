@@ -7,6 +7,7 @@
 
 #include "rovbench/control/backstepping_book.h"
 #include "rovbench/control/controllers.h"
+#include "rovbench/control/mpc_controllers.h"
 #include "rovbench/model/errors.h"
 
 namespace rovbench {
@@ -19,6 +20,7 @@ struct GainSlot {
   const char* unit;
   Vec6* vec = nullptr;       // per degree of freedom
   double* scalar = nullptr;  // one number
+  int* integer = nullptr;    // one whole number >= 1
 };
 
 // The gain struct of one type with the table of its settable gains. Building the table over a
@@ -43,13 +45,29 @@ struct BookBackSlots {
     return {{"k", "-", &g.k}, {"lambda", "1/s", &g.lambda}, {"epsilon", "m/s, rad/s", nullptr, &g.epsilon}};
   }
 };
+struct MpcSlots {
+  MpcGains g;
+  std::vector<GainSlot> slots() {
+    return {{"sample_time_s", "s", nullptr, &g.sample_time_s},
+            {"horizon", "steps", nullptr, nullptr, &g.horizon},
+            {"control_horizon", "moves", nullptr, nullptr, &g.control_horizon},
+            {"q_pose", "1/m^2, 1/rad^2", &g.q_pose},
+            {"q_velocity", "s^2/m^2, s^2/rad^2", &g.q_velocity},
+            {"r_input", "1/V^2", nullptr, &g.r_input},
+            {"s_rate", "1/V^2", nullptr, &g.s_rate},
+            {"du_max_V", "V per step", nullptr, &g.du_max_V},
+            {"disturbance_gain", "-", nullptr, &g.disturbance_gain},
+            {"design_frequency_rad_s", "rad/s", nullptr, &g.design_frequency_rad_s}};
+  }
+};
 struct BackSlots {
   BacksteppingGains g;
   std::vector<GainSlot> slots() { return {{"k1", "1/s", &g.k1}, {"k2", "N s/m, N m s/rad", &g.k2}}; }
 };
 
 const std::vector<std::string>& Types() {
-  static const std::vector<std::string> t{"pid-p", "pd-gravity", "backstepping", "backstepping-book"};
+  static const std::vector<std::string> t{"pid-p", "pd-gravity", "backstepping", "backstepping-book",
+                                          "mpc",   "mpc-central"};
   return t;
 }
 
@@ -73,6 +91,9 @@ void WithSlots(const std::string& type, F f) {
   } else if (type == "backstepping-book") {
     BookBackSlots s;
     f(s.slots());
+  } else if (type == "mpc" || type == "mpc-central") {
+    MpcSlots s;
+    f(s.slots());
   } else {
     BackSlots s;
     f(s.slots());
@@ -93,6 +114,14 @@ void Assign(const std::string& type, std::vector<GainSlot> slots, const std::str
       throw InputError(
           fmt::format("gain '{}' of controller '{}': must be finite and >= 0, got {}", gain, type, value(i)));
     }
+  }
+  if (it->integer != nullptr) {
+    if (value.size() != 1 || value(0) < 1.0 || value(0) > 1000.0 || value(0) != std::floor(value(0))) {
+      throw InputError(
+          fmt::format("gain '{}' of controller '{}': takes one whole number from 1 to 1000", gain, type));
+    }
+    *it->integer = static_cast<int>(value(0));
+    return;
   }
   if (it->scalar != nullptr) {
     if (value.size() != 1)
@@ -138,6 +167,8 @@ std::vector<std::string> ControllerPresets(const std::string& type) {
   if (type == "pd-gravity") return {"book"};
   // The book's laws come in three sets; the book simulates station keeping (Sect. 4.4.4).
   if (type == "backstepping-book") return {"book", "horizontal", "vertical"};
+  // The decentralised MPC's presets name the design scaling (Sect. 4.6.1).
+  if (type == "mpc") return {"edmunds", "one-norm", "perron-frobenius", "thruster-pairing"};
   return {"default"};
 }
 
@@ -182,6 +213,17 @@ std::unique_ptr<Controller> MakeController(const ControllerSpec& spec, const Mod
                                        : BacksteppingBookPlane::StationKeeping;
     ApplyOverrides(spec, s);
     return std::make_unique<BacksteppingBookController>(model, s.g);
+  }
+  if (spec.type == "mpc" || spec.type == "mpc-central") {
+    MpcSlots s;
+    ApplyOverrides(spec, s);
+    if (spec.type == "mpc-central") return std::make_unique<MpcController>(model, s.g);
+    if (preset == "thruster-pairing") {
+      s.g.decentralised_input = MpcDecentralisedInput::Thrusters;  // the book's plant, Edmunds scaling
+    } else {
+      s.g.scaling = ParseScaling(preset);
+    }
+    return std::make_unique<DecentralisedMpcController>(model, s.g);
   }
   BackSlots s;
   ApplyOverrides(spec, s);
