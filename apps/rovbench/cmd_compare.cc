@@ -87,6 +87,7 @@ int Run(const CompareFlags& f) {
       results[i] = RunClosedLoop(model, *controllers[i], allocator, sc);
       row.metrics = ComputeMetrics(results[i], sc.control_period_s);
       row.wall_time_s = results[i].wall_time_s;
+      row.diagnostics = controllers[i]->Diagnostics();
       plotted.push_back({labels[i], &results[i]});
     } catch (const RunError& e) {
       // A controller that loses the vehicle is a result of the comparison, not an end to it.

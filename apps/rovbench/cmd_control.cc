@@ -75,6 +75,8 @@ int Run(const ControlFlags& f) {
                m.effort_abs, m.effort_sq, m.time_saturated_s);
     fmt::print("attitude    max |roll| {:.4f} rad, max |pitch| {:.4f} rad\n", m.max_abs_roll,
                m.max_abs_pitch);
+    if (const std::string diag = controller->Diagnostics(); !diag.empty())
+      fmt::print("solver      {}\n", diag);
     fmt::print("wall time   {:.1f} ms\n", r.wall_time_s * 1e3);
     if (!f.out.empty()) fmt::print("wrote       {}\n", f.out);
     if (!f.plot.empty()) fmt::print("wrote       {}\n", f.plot);

@@ -79,6 +79,19 @@ void Record(MpcStats* s, const MpcSolution& sol, double seconds) {
 
 }  // namespace
 
+std::string MpcDiagnostics(const MpcStats& s) {
+  std::string out = fmt::format("MPC: {} solves ({} unconstrained), {} failures, longest {:.0f} us", s.solves,
+                                s.unconstrained, s.failures, s.max_solve_s * 1e6);
+  if (s.failures > 0) out += fmt::format(" (last: {}; the fallback command was applied)", s.last_failure);
+  return out;
+}
+
+std::string MpcController::Diagnostics() const { return MpcDiagnostics(stats_); }
+std::string DecentralisedMpcController::Diagnostics() const {
+  return MpcDiagnostics(stats_) + fmt::format(" over 6 loops; {} scaling at {:g} rad/s",
+                                              ScalingName(scaling_.method), scaling_.w_rad_s);
+}
+
 Vec12 MpcErrorState(const Vec12& x, const Vec6& eta_d) {
   const Vec6 e = -PoseError(eta_d, x.head<6>());  // eta - eta_d, angles wrapped
   const double c = std::cos(x(5)), s = std::sin(x(5));

@@ -97,8 +97,14 @@ std::string Text(const Comparison& c, bool markdown) {
     out += line(header);
     for (const auto& row : rows) out += line(row);
   }
+  bool first_note = true;
   for (const ComparisonRun& r : c.runs) {
     if (!r.ok) out += fmt::format("\n{}{} failed: {}\n", markdown ? "- " : "", r.label, r.failure);
+    if (r.ok && !r.diagnostics.empty()) {
+      out +=
+          fmt::format("{}{}{}: {}\n", first_note ? "\n" : "", markdown ? "- " : "", r.label, r.diagnostics);
+      first_note = false;
+    }
   }
   return out;
 }
@@ -170,6 +176,7 @@ std::string Json(const Comparison& c) {
     j["max_abs_roll"] = Num(m.max_abs_roll);
     j["max_abs_pitch"] = Num(m.max_abs_pitch);
     j["wall_time_s"] = Num(r.wall_time_s);
+    if (!r.diagnostics.empty()) j["diagnostics"] = r.diagnostics;
     json dofs = json::object();
     for (int i = 0; i < 6; ++i) {
       const DofMetrics& d = m.dof[static_cast<std::size_t>(i)];

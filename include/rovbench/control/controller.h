@@ -32,6 +32,9 @@ class Controller {
   /// Called after allocation with the wrench the thrusters could not deliver, so that
   /// integrating controllers can stop winding up. Default: ignored.
   virtual void OnSaturation(const Vec6& /*unmet*/) {}
+  /// One line on the controller's internal health since Reset (solver statistics, faults), for
+  /// reports; empty when there is nothing to say.
+  virtual std::string Diagnostics() const { return {}; }
 };
 
 /// Earth-frame pose error eta_d - eta with the three angle errors wrapped to (-pi, pi].

@@ -65,6 +65,7 @@ class MpcController : public Controller {
   std::string name() const override { return "mpc-central"; }
   void Reset() override;
   Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override;
+  std::string Diagnostics() const override;
 
   const MpcStats& stats() const { return stats_; }
   /// Derates the thrusters from the next MPC sample on (limits inside the vehicle's) [V]. With a
@@ -109,6 +110,7 @@ class DecentralisedMpcController : public Controller {
   std::string name() const override { return "mpc"; }
   void Reset() override;
   Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override;
+  std::string Diagnostics() const override;
 
   const MpcStats& stats() const { return stats_; }
   const Scaling& scaling() const { return scaling_; }
@@ -127,6 +129,9 @@ class DecentralisedMpcController : public Controller {
   bool started_ = false;
   MpcStats stats_;
 };
+
+/// "MPC: 3001 solves (2950 unconstrained), 0 failures, longest 85 us" (+ the last failure).
+std::string MpcDiagnostics(const MpcStats& s);
 
 /// The MPC error coordinates above for state x and reference eta_d (12).
 Vec12 MpcErrorState(const Vec12& x, const Vec6& eta_d);

@@ -15,6 +15,7 @@ struct ComparisonRun {
   std::string failure;  ///< the RunError message
   ClosedLoopMetrics metrics;
   double wall_time_s = 0.0;
+  std::string diagnostics;  ///< the controller's own report (solver statistics); may be empty
 };
 
 struct Comparison {
