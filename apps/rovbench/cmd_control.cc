@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli_util.h"
 #include "closed_loop_setup.h"
@@ -94,7 +95,13 @@ Action AddControl(CLI::App& app) {
   c->add_option("--controller", f->controller,
                 fmt::format("{} (default pid-p), or a label from the scenario's controllers",
                             fmt::join(ControllerTypes(), ", ")));
-  c->add_option("--preset", f->preset, "Gain preset: pid-p tuned (default) or book; see docs/control.md");
+  std::vector<std::string> presets;
+  for (const std::string& type : ControllerTypes()) {
+    presets.push_back(fmt::format("{}: {}", type, fmt::join(ControllerPresets(type), "|")));
+  }
+  c->add_option(
+      "--preset", f->preset,
+      fmt::format("Gain preset, the first the default ({}); see docs/control.md", fmt::join(presets, "; ")));
   c->add_option("--out", f->out, "CSV: t, 12 states, commands, then x_d, ..., psi_d");
   c->add_option("--plot", f->plot, "PNG of positions and velocities with the reference");
   c->add_flag("--quiet", f->quiet, "Print nothing on success");
