@@ -34,6 +34,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 pkg_check_modules(DLIB REQUIRED IMPORTED_TARGET dlib-1)
+pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
 find_library(ALGLIB_LIBRARY alglib REQUIRED)
 find_path(ALGLIB_INCLUDE_DIR libalglib/optimization.h REQUIRED)
 
@@ -56,6 +57,7 @@ add_library(rovbench_core
   src/control/backstepping_book.cc
   src/control/controllers.cc
   src/control/factory.cc
+  src/control/fuzzy.cc
   src/control/metrics.cc
   src/control/mpc.cc
   src/control/mpc_controllers.cc
@@ -68,6 +70,10 @@ find_library(SLICOT_LIBRARY slicot REQUIRED)
 find_package(LAPACK REQUIRED)
 target_link_libraries(rovbench_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt PRIVATE ${SLICOT_LIBRARY} LAPACK::LAPACK gfortran PkgConfig::DLIB ${ALGLIB_LIBRARY})
 target_include_directories(rovbench_core PRIVATE ${ALGLIB_INCLUDE_DIR})
+# Debian's libfuzzylite.so also exports a main() (its console); every executable here defines its own
+# main in an object file or links gtest_main ahead of the core's dependencies, so that one wins.
+target_link_libraries(rovbench_core PRIVATE PkgConfig::FUZZYLITE)
+target_compile_definitions(rovbench_core PRIVATE ROVBENCH_FUZZY_DIR="${PROJECT_SOURCE_DIR}/data/fuzzy")
 
 # File formats and plots.
 add_library(rovbench_io

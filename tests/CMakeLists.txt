@@ -31,11 +31,14 @@ rovbench_test(test_analysis
 rovbench_test(test_control
   control/allocation_test.cc
   control/backstepping_book_test.cc
+  control/book_claim_test.cc
   control/controllers_test.cc
   control/factory_test.cc
+  control/fuzzy_test.cc
   control/mpc_test.cc
   control/reference_test.cc
 )
+target_link_libraries(test_control PRIVATE PkgConfig::FUZZYLITE)  # fuzzy_test reads .fll files directly
 rovbench_test(test_io
   io/vehicle_yaml_test.cc
   io/scenario_yaml_test.cc

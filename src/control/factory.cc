@@ -7,6 +7,7 @@
 
 #include "rovbench/control/backstepping_book.h"
 #include "rovbench/control/controllers.h"
+#include "rovbench/control/fuzzy.h"
 #include "rovbench/control/mpc_controllers.h"
 #include "rovbench/model/errors.h"
 
@@ -60,14 +61,23 @@ struct MpcSlots {
             {"design_frequency_rad_s", "rad/s", nullptr, &g.design_frequency_rad_s}};
   }
 };
+struct FuzzySlots {
+  FuzzyGains g;
+  std::vector<GainSlot> slots() {
+    return {{"error_scale", "m, rad per unit", &g.error_scale},
+            {"rate_scale", "m/s, rad/s per unit", &g.rate_scale},
+            {"output_scale", "N, N m per unit", &g.output_scale},
+            {"integral_gain", "N/(m s), N m/(rad s)", &g.integral_gain}};
+  }
+};
 struct BackSlots {
   BacksteppingGains g;
   std::vector<GainSlot> slots() { return {{"k1", "1/s", &g.k1}, {"k2", "N s/m, N m s/rad", &g.k2}}; }
 };
 
 const std::vector<std::string>& Types() {
-  static const std::vector<std::string> t{"pid-p", "pd-gravity", "backstepping", "backstepping-book",
-                                          "mpc",   "mpc-central"};
+  static const std::vector<std::string> t{"pid-p", "pd-gravity",  "backstepping", "backstepping-book",
+                                          "mpc",   "mpc-central", "fuzzy"};
   return t;
 }
 
@@ -93,6 +103,9 @@ void WithSlots(const std::string& type, F f) {
     f(s.slots());
   } else if (type == "mpc" || type == "mpc-central") {
     MpcSlots s;
+    f(s.slots());
+  } else if (type == "fuzzy") {
+    FuzzySlots s;
     f(s.slots());
   } else {
     BackSlots s;
@@ -224,6 +237,12 @@ std::unique_ptr<Controller> MakeController(const ControllerSpec& spec, const Mod
       s.g.scaling = ParseScaling(preset);
     }
     return std::make_unique<DecentralisedMpcController>(model, s.g);
+  }
+  if (spec.type == "fuzzy") {
+    FuzzySlots s;
+    s.g = FuzzyGains::Tuned(model);  // the shipped rule bases (ROVBENCH_FUZZY_DIR overrides the directory)
+    ApplyOverrides(spec, s);
+    return std::make_unique<FuzzyController>(s.g);
   }
   BackSlots s;
   ApplyOverrides(spec, s);

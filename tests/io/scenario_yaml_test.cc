@@ -156,6 +156,8 @@ TEST(ControlScenarioYaml, EveryShippedExampleLoads) {
     const std::string path = std::string(ROVBENCH_SOURCE_DIR) + "/examples/control/" + name + ".yaml";
     EXPECT_NO_THROW(LoadControlScenario(path, 6)) << path;
   }
+  EXPECT_NO_THROW(
+      LoadControlScenario(std::string(ROVBENCH_SOURCE_DIR) + "/scenarios/current_disturbance.yaml", 6));
 }
 
 TEST(ControlScenarioYaml, ErrorsNameTheLineAndKey) {
