@@ -63,6 +63,10 @@ add_library(rovbench_core
   src/control/mpc_controllers.cc
   src/control/reference.cc
   src/sim/closed_loop.cc
+  src/identification/experiments.cc
+  src/identification/free_decay.cc
+  src/identification/least_squares.cc
+  src/identification/methods.cc
 )
 add_library(rovbench::core ALIAS rovbench_core)
 target_include_directories(rovbench_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
@@ -86,6 +90,7 @@ add_library(rovbench_io
   src/io/analysis_plots.cc
   src/io/analysis_report.cc
   src/io/comparison_report.cc
+  src/io/identification_data.cc
 )
 add_library(rovbench::io ALIAS rovbench_io)
 target_link_libraries(rovbench_io PUBLIC rovbench::core yaml-cpp PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO PkgConfig::PLPLOT)

@@ -44,8 +44,15 @@ rovbench_test(test_io
   io/scenario_yaml_test.cc
   io/results_test.cc
   io/comparison_report_test.cc
+  io/identification_data_test.cc
 )
 target_link_libraries(test_io PRIVATE nlohmann_json::nlohmann_json)
+rovbench_test(test_identification
+  identification/experiments_test.cc
+  identification/free_decay_test.cc
+  identification/least_squares_test.cc
+  identification/methods_test.cc
+)
 rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_cli rovbench)
