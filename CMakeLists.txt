@@ -91,6 +91,7 @@ add_library(rovbench_io
   src/io/analysis_report.cc
   src/io/comparison_report.cc
   src/io/identification_data.cc
+  src/io/identification_plots.cc
 )
 add_library(rovbench::io ALIAS rovbench_io)
 target_link_libraries(rovbench_io PUBLIC rovbench::core yaml-cpp PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO PkgConfig::PLPLOT)
@@ -103,6 +104,8 @@ add_executable(rovbench
   apps/rovbench/cmd_analyze.cc
   apps/rovbench/cmd_control.cc
   apps/rovbench/cmd_compare.cc
+  apps/rovbench/cmd_experiment.cc
+  apps/rovbench/cmd_identify.cc
   apps/rovbench/cli_util.cc
   apps/rovbench/closed_loop_setup.cc
 )

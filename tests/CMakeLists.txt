@@ -53,6 +53,6 @@ rovbench_test(test_identification
   identification/least_squares_test.cc
   identification/methods_test.cc
 )
-rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc)
+rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc cli/identify_test.cc)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_cli rovbench)

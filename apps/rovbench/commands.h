@@ -14,5 +14,7 @@ Action AddVehicle(CLI::App& app);
 Action AddAnalyze(CLI::App& app);
 Action AddControl(CLI::App& app);
 Action AddCompare(CLI::App& app);
+Action AddExperiment(CLI::App& app);
+Action AddIdentify(CLI::App& app);
 
 }  // namespace rovbench::cli

@@ -1,10 +1,13 @@
 // rovbench: the command line. Exit status: 0 success, 2 bad flag or input file, 1 failure
 // during a run.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "rovbench/model/errors.h"
@@ -19,15 +22,29 @@ int main(int argc, char** argv) {
   const auto analyze_action = rovbench::cli::AddAnalyze(app);
   const auto control_action = rovbench::cli::AddControl(app);
   const auto compare_action = rovbench::cli::AddCompare(app);
+  const auto experiment_action = rovbench::cli::AddExperiment(app);
+  const auto identify_action = rovbench::cli::AddIdentify(app);
   // CLI11 would only say "a subcommand is required"; name the word it did not know.
   if (argc > 1 && argv[1][0] != '-') {
     const std::string sub = argv[1];
-    if (sub != "simulate" && sub != "vehicle" && sub != "analyze" && sub != "control" && sub != "compare") {
+    if (sub != "simulate" && sub != "vehicle" && sub != "analyze" && sub != "control" && sub != "compare" &&
+        sub != "experiment" && sub != "identify") {
       fmt::print(stderr,
-                 "rovbench: error: unknown subcommand '{}' (expected simulate, analyze, control, compare or "
-                 "vehicle; "
-                 "see --help)\n",
+                 "rovbench: error: unknown subcommand '{}' (expected simulate, analyze, control, compare, "
+                 "experiment, identify or vehicle; see --help)\n",
                  sub);
+      return 2;
+    }
+  }
+  // The same for the kind of experiment or identification, which CLI11 would also leave unnamed.
+  if (argc > 1 && (std::string(argv[1]) == "experiment" || std::string(argv[1]) == "identify")) {
+    const CLI::App* cmd = app.get_subcommand(argv[1]);
+    std::vector<std::string> kinds;
+    for (const CLI::App* k : cmd->get_subcommands({})) kinds.push_back(k->get_name());
+    if (argc == 2 || (argv[2][0] != '-' && std::find(kinds.begin(), kinds.end(), argv[2]) == kinds.end())) {
+      fmt::print(stderr, "rovbench: error: {}: {} (expected {}; see rovbench {} --help)\n", argv[1],
+                 argc == 2 ? std::string("give the kind") : fmt::format("unknown kind '{}'", argv[2]),
+                 fmt::join(kinds, ", "), argv[1]);
       return 2;
     }
   }
@@ -43,6 +60,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("analyze")) return analyze_action();
     if (app.got_subcommand("control")) return control_action();
     if (app.got_subcommand("compare")) return compare_action();
+    if (app.got_subcommand("experiment")) return experiment_action();
+    if (app.got_subcommand("identify")) return identify_action();
     return 2;
   } catch (const rovbench::InputError& e) {
     fmt::print(stderr, "rovbench: error: {}\n", e.what());

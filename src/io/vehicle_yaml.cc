@@ -2,6 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <array>
+#include <filesystem>
+#include <vector>
+
 #include "rovbench/model/errors.h"
 #include "yaml_util.h"
 
@@ -67,16 +71,193 @@ Vehicle FromCtx(const yamlio::Ctx& root) {
   return v;
 }
 
+// ---- Patches -----------------------------------------------------------------------------------
+
+constexpr std::array<const char*, 3> kPatchMatrices = {"added_mass_si", "linear_damping_si",
+                                                       "quadratic_damping_si"};
+constexpr std::array<const char*, 6> kDofs = {"u", "v", "w", "p", "q", "r"};
+
+// One entry of a patch with the node it came from, so that a value the vehicle rejects is
+// reported at its own line and key.
+struct PatchEntry {
+  int matrix;  // index into kPatchMatrices
+  int dof;
+  double value;
+  yamlio::Ctx ctx;
+};
+
+struct ParsedPatch {
+  VehiclePatch patch;
+  std::vector<PatchEntry> entries;
+  yamlio::Ctx base_ctx, patch_ctx;
+};
+
+std::map<int, double>& EntryMap(VehiclePatch& p, int matrix) {
+  return matrix == 0 ? p.added_mass : (matrix == 1 ? p.linear_damping : p.quadratic_damping);
+}
+const std::map<int, double>& EntryMap(const VehiclePatch& p, int matrix) {
+  return matrix == 0 ? p.added_mass : (matrix == 1 ? p.linear_damping : p.quadratic_damping);
+}
+
+ParsedPatch ParsePatch(const yamlio::Ctx& root) {
+  namespace fs = std::filesystem;
+  root.OnlyKeys({"base", "name", "patch"});
+  ParsedPatch out{{}, {}, root.Child("base"), root.Child("patch")};
+  VehiclePatch& p = out.patch;
+  p.base = out.base_ctx.String();
+  if (p.base.empty()) out.base_ctx.Fail("expected built-in or the path of a vehicle file");
+  if (p.base != "built-in") {
+    // Relative to the patch's own directory, so that a patch and its base move together.
+    const fs::path base(p.base);
+    p.base_path = base.is_absolute()
+                      ? base.string()
+                      : (fs::path(root.source).parent_path() / base).lexically_normal().string();
+  }
+  if (root.Has("name")) {
+    p.name = root.Child("name").String();
+    if (p.name.empty())
+      root.Child("name").Fail("must not be empty (leave the key out to keep the base's name)");
+  }
+  const yamlio::Ctx& patch = out.patch_ctx;
+  patch.OnlyKeys({kPatchMatrices[0], kPatchMatrices[1], kPatchMatrices[2]});
+  for (int m = 0; m < static_cast<int>(kPatchMatrices.size()); ++m) {
+    if (!patch.Has(kPatchMatrices[m])) continue;
+    const yamlio::Ctx entries = patch.Child(kPatchMatrices[m]);
+    entries.OnlyKeys({kDofs[0], kDofs[1], kDofs[2], kDofs[3], kDofs[4], kDofs[5]});
+    for (int d = 0; d < 6; ++d) {
+      if (!entries.Has(kDofs[d])) continue;
+      const yamlio::Ctx e = entries.Child(kDofs[d]);
+      const double value = e.Number();
+      EntryMap(p, m)[d] = value;
+      out.entries.push_back({m, d, value, e});
+    }
+  }
+  return out;
+}
+
+// Sets one diagonal entry. The checks that one entry decides on its own are made here, so that the
+// message names its line and key; `fail` reports them.
+template <typename FailFn>
+void SetEntry(Vehicle* v, int matrix, int dof, double value, const FailFn& fail) {
+  if (matrix == 0) {
+    const double m = RigidBodyMass(*v)(dof, dof);
+    if (!(m + value > 0.0)) {
+      fail(fmt::format("{} would make the mass matrix entry M({},{}) = {} + {} non-positive", value, dof + 1,
+                       dof + 1, m, value));
+    }
+    v->added_mass(dof, dof) = value;
+  } else {
+    // Damping is stored as a positive magnitude (D_L = -diag(X_u, ...)); a negative one adds energy.
+    if (value < 0.0) fail(fmt::format("{} is negative: damping is a non-negative magnitude", value));
+    (matrix == 1 ? v->linear_damping : v->quadratic_damping)(dof, dof) = value;
+  }
+}
+
+Vehicle FromPatch(const yamlio::Ctx& root) {
+  const ParsedPatch parsed = ParsePatch(root);
+  const VehiclePatch& p = parsed.patch;
+  Vehicle v;
+  if (p.base_path.empty()) {
+    v = BenchmarkVehicle();
+  } else {
+    yamlio::Ctx base;
+    try {
+      base = yamlio::ParseFile(p.base_path);
+    } catch (const InputError& e) {
+      parsed.base_ctx.Fail(fmt::format("cannot load the base vehicle: {}", e.what()));
+    }
+    if (base.Has("base")) {
+      parsed.base_ctx.Fail(fmt::format(
+          "{} is itself a vehicle patch; a patch's base must be a vehicle file or built-in", p.base_path));
+    }
+    v = FromCtx(base);  // its errors name the base file, line and key
+  }
+  if (!p.name.empty()) v.name = p.name;
+  for (const PatchEntry& e : parsed.entries) {
+    SetEntry(&v, e.matrix, e.dof, e.value, [&](const std::string& why) { e.ctx.Fail(why); });
+  }
+  // What no single entry decides (positive definiteness with off-diagonal terms): named at the
+  // patch key, with the base it was applied to.
+  // The line of the `patch` key itself (its value's mark is the first entry's line in block style).
+  int line = parsed.patch_ctx.node.Mark().line;
+  for (const auto& kv : root.node) {
+    if (kv.first.as<std::string>() == "patch") line = kv.first.Mark().line;
+  }
+  ValidateVehicle(v, fmt::format("{}:{}: patch (applied to {})", root.source, line + 1, p.base));
+  return v;
+}
+
+Vehicle FromAny(const yamlio::Ctx& root) { return root.Has("base") ? FromPatch(root) : FromCtx(root); }
+
 }  // namespace
 
 Vehicle VehicleFromYaml(const std::string& text, const std::string& source) {
   const yamlio::Ctx root = yamlio::Parse(text, source);
   if (!root.node.IsMap())
     throw InputError(fmt::format("{}: expected a YAML map of keys at the top level", source));
-  return FromCtx(root);
+  return FromAny(root);
 }
 
-Vehicle LoadVehicle(const std::string& path) { return FromCtx(yamlio::ParseFile(path)); }
+Vehicle LoadVehicle(const std::string& path) { return FromAny(yamlio::ParseFile(path)); }
+
+std::optional<VehiclePatch> ReadVehiclePatch(const std::string& path) {
+  const yamlio::Ctx root = yamlio::ParseFile(path);
+  if (!root.Has("base")) return std::nullopt;
+  return ParsePatch(root).patch;
+}
+
+Vehicle ApplyVehiclePatch(const Vehicle& base, const VehiclePatch& patch, const std::string& source) {
+  Vehicle v = base;
+  if (!patch.name.empty()) v.name = patch.name;
+  for (int m = 0; m < static_cast<int>(kPatchMatrices.size()); ++m) {
+    for (const auto& [dof, value] : EntryMap(patch, m)) {
+      if (dof < 0 || dof > 5)
+        throw InputError(fmt::format("{}: patch: DOF index {} is not 0..5", source, dof));
+      SetEntry(&v, m, dof, value, [&](const std::string& why) {
+        throw InputError(fmt::format("{}: patch.{}.{}: {}", source, kPatchMatrices[m], kDofs[dof], why));
+      });
+    }
+  }
+  ValidateVehicle(v, source);
+  return v;
+}
+
+std::string VehiclePatchToYaml(const VehiclePatch& patch, const std::string& comment) {
+  std::string s =
+      "# rovbench vehicle patch (docs/file-formats.md): the base vehicle with these diagonal entries.\n";
+  if (!comment.empty()) {
+    std::size_t start = 0;
+    while (start <= comment.size()) {
+      const std::size_t nl = comment.find('\n', start);
+      const std::string line =
+          comment.substr(start, nl == std::string::npos ? std::string::npos : nl - start);
+      s += line.empty() ? "#\n" : fmt::format("# {}\n", line);
+      if (nl == std::string::npos) break;
+      start = nl + 1;
+    }
+  }
+  YAML::Emitter base;  // quotes and escapes a path as YAML needs
+  base << YAML::DoubleQuoted << patch.base;
+  s += fmt::format("base: {}\n", base.c_str());
+  if (!patch.name.empty()) {
+    YAML::Emitter name;
+    name << YAML::DoubleQuoted << patch.name;
+    s += fmt::format("name: {}\n", name.c_str());
+  }
+  std::string entries;
+  for (int m = 0; m < static_cast<int>(kPatchMatrices.size()); ++m) {
+    const std::map<int, double>& map = EntryMap(patch, m);
+    if (map.empty()) continue;
+    entries += fmt::format("  {}:\n", kPatchMatrices[m]);
+    for (const auto& [dof, value] : map) {
+      if (dof < 0 || dof > 5) throw InputError(fmt::format("vehicle patch: DOF index {} is not 0..5", dof));
+    }
+    for (const auto& [dof, value] : map)
+      entries += fmt::format("    {}: {}\n", kDofs[dof], yamlio::Num(value));
+  }
+  s += entries.empty() ? "patch: {}\n" : "patch:\n" + entries;
+  return s;
+}
 
 std::string VehicleToYaml(const Vehicle& v) {
   using yamlio::Mat6Text;

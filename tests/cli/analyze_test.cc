@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "run_cli.h"
+
 namespace fs = std::filesystem;
 
 namespace rovbench {
@@ -20,19 +22,10 @@ struct CmdResult {
 };
 
 CmdResult Analyze(const std::string& args) {
-  auto run = [](const std::string& cmd) {
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), p) != nullptr) out += buf.data();
-    const int st = pclose(p);
-    return std::make_pair(WIFEXITED(st) ? WEXITSTATUS(st) : -1, out);
-  };
-  const std::string base = std::string(ROVBENCH_CLI) + " analyze " + args;
-  const auto [status, out] = run(base + " 2>/dev/null");
-  const auto [status2, all] = run(base + " 2>&1");
-  EXPECT_EQ(status, status2);
-  return {status, out, all};
+  const test::CmdResult out = test::RunCli("analyze " + args, "2>/dev/null");
+  const test::CmdResult all = test::RunCli("analyze " + args, "2>&1");
+  EXPECT_EQ(out.status, all.status);
+  return {out.status, out.output, all.output};
 }
 
 TEST(AnalyzeCli, BookSection41FiguresInJson) {

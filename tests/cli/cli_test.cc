@@ -13,6 +13,7 @@
 
 #include "rovbench/io/results.h"
 #include "rovbench/io/vehicle_yaml.h"
+#include "run_cli.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;
@@ -20,20 +21,9 @@ namespace fs = std::filesystem;
 namespace rovbench {
 namespace {
 
-struct CmdResult {
-  int status;
-  std::string output;  // stdout and stderr together
-};
+using test::CmdResult;
 
-CmdResult Rovbench(const std::string& args) {
-  const std::string cmd = std::string(ROVBENCH_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p) != nullptr) out += buf.data();
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+CmdResult Rovbench(const std::string& args) { return test::RunCli(args); }
 
 class Cli : public ::testing::Test {
  protected:
