@@ -14,6 +14,7 @@
 #include <string_view>
 #include <system_error>
 
+#include "csv_util.h"
 #include "rovbench/io/atomic_file.h"
 #include "rovbench/model/errors.h"
 
@@ -21,22 +22,9 @@ namespace rovbench {
 
 namespace {
 
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string_view> SplitCells(std::string_view line) {
-  std::vector<std::string_view> cells;
-  for (;;) {
-    const size_t comma = line.find(',');
-    cells.push_back(Trim(line.substr(0, comma)));
-    if (comma == std::string_view::npos) break;
-    line.remove_prefix(comma + 1);
-  }
-  return cells;
-}
+using csvutil::SplitCells;
+using csvutil::Trim;
+using csvutil::WriteBytes;
 
 // u<digits>_V with the digits the 1-based command index (no leading zero); anything else is -1.
 int CommandIndex(std::string_view name) {
@@ -57,16 +45,6 @@ bool ValidChannelName(std::string_view name) {
   return !(name.size() > 1 && name[0] == 'u' && std::all_of(name.begin() + 1, name.end(), [](char c) {
              return std::isdigit(static_cast<unsigned char>(c));
            }));
-}
-
-void WriteBytes(const std::string& tmp, const std::string& path, const fmt::memory_buffer& buf) {
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
-  int err = 0;
-  if (std::fwrite(buf.data(), 1, buf.size(), f) != buf.size()) err = errno;
-  // fclose flushes, so it can be the first to report a full disk.
-  if (std::fclose(f) != 0 && err == 0) err = errno;
-  if (err != 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
 }
 
 }  // namespace

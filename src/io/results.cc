@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 #include <matio.h>
 
+#include "csv_util.h"
 #include "rovbench/io/atomic_file.h"
 #include "rovbench/model/errors.h"
 #include "rovbench/model/types.h"
@@ -24,6 +25,10 @@
 namespace rovbench {
 
 namespace {
+
+using csvutil::SplitCells;
+using csvutil::Trim;
+using csvutil::WriteBytes;
 
 constexpr int kNumStates = 12;
 
@@ -60,33 +65,6 @@ void CheckWritable(const SimulationResult& r, const std::string& path) {
       }
     }
   }
-}
-
-void WriteBytes(const std::string& tmp, const std::string& path, const fmt::memory_buffer& buf) {
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
-  int err = 0;
-  if (std::fwrite(buf.data(), 1, buf.size(), f) != buf.size()) err = errno;
-  // fclose flushes, so it can be the first to report a full disk.
-  if (std::fclose(f) != 0 && err == 0) err = errno;
-  if (err != 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
-}
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string_view> SplitCells(std::string_view line) {
-  std::vector<std::string_view> cells;
-  for (;;) {
-    const size_t comma = line.find(',');
-    cells.push_back(Trim(line.substr(0, comma)));
-    if (comma == std::string_view::npos) break;
-    line.remove_prefix(comma + 1);
-  }
-  return cells;
 }
 
 // u<digits> with the digits forming the 1-based command index; anything else is -1.
