@@ -73,6 +73,23 @@ void CheckPlottable(const SimulationResult& r, const std::string& path) {
   }
 }
 
+// A panel's frame: viewport, grey grid under the black box, time label, y label and title.
+void DrawTimeAxes(plstream& pls, double vx0, double vx1, double vy0, double vy1, double t_lo, double t_hi,
+                  double y_lo, double y_hi, const char* title, const char* ylabel) {
+  pls.vpor(vx0, vx1, vy0, vy1);
+  pls.wind(t_lo, t_hi, y_lo, y_hi);
+  // Grid first and in grey so that data and axes are drawn over it.
+  pls.col0(kGrid);
+  pls.width(1.0);
+  pls.box("g", 0.0, 0, "g", 0.0, 0);
+  pls.col0(kInk);
+  pls.box("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+  // lab() puts the y label close enough to collide with five-character tick labels.
+  pls.mtex("b", 3.2, 0.5, 0.5, "time [s]");
+  pls.mtex("l", 5.5, 0.5, 0.5, ylabel);
+  pls.mtex("t", 1.2, 0.5, 0.5, title);
+}
+
 // `overlay` (the linear model's prediction) is drawn dashed over the data when not empty.
 void DrawPanel(plstream& pls, const Panel& panel, const std::vector<PLFLT>& t, const std::vector<PLFLT>& y,
                const std::vector<PLFLT>& overlay, double vx0, double vx1, double vy0, double vy1) {
@@ -93,19 +110,7 @@ void DrawPanel(plstream& pls, const Panel& panel, const std::vector<PLFLT>& t, c
   }
   AxisRange(lo, hi, 0.05, &y_lo, &y_hi);
 
-  pls.vpor(vx0, vx1, vy0, vy1);
-  pls.wind(t_lo, t_hi, y_lo, y_hi);
-
-  // Grid first and in grey so that data and axes are drawn over it.
-  pls.col0(kGrid);
-  pls.width(1.0);
-  pls.box("g", 0.0, 0, "g", 0.0, 0);
-  pls.col0(kInk);
-  pls.box("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
-  // lab() puts the y label close enough to collide with five-character tick labels.
-  pls.mtex("b", 3.2, 0.5, 0.5, "time [s]");
-  pls.mtex("l", 5.5, 0.5, 0.5, panel.ylabel);
-  pls.mtex("t", 1.2, 0.5, 0.5, panel.title);
+  DrawTimeAxes(pls, vx0, vx1, vy0, vy1, t_lo, t_hi, y_lo, y_hi, panel.title, panel.ylabel);
 
   pls.col0(kData);
   pls.width(2.0);
@@ -303,16 +308,8 @@ void RenderComparison(const std::vector<LabelledRun>& runs, const std::string& f
     if (!std::isfinite(lo)) lo = hi = 0.0;
     double y_lo = 0.0, y_hi = 0.0;
     AxisRange(lo, hi, 0.05, &y_lo, &y_hi);
-    pls.vpor(x0, x0 + col_width, top - kRowHeight, top);
-    pls.wind(0.0, t_end, y_lo, y_hi);
-    pls.col0(kGrid);
-    pls.width(1.0);
-    pls.box("g", 0.0, 0, "g", 0.0, 0);
-    pls.col0(kInk);
-    pls.box("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
-    pls.mtex("b", 3.2, 0.5, 0.5, "time [s]");
-    pls.mtex("l", 5.5, 0.5, 0.5, sig.ylabel);
-    pls.mtex("t", 1.2, 0.5, 0.5, sig.title);
+    DrawTimeAxes(pls, x0, x0 + col_width, top - kRowHeight, top, 0.0, t_end, y_lo, y_hi, sig.title,
+                 sig.ylabel);
     pls.width(2.0);
     for (std::size_t i = 0; i < runs.size(); ++i) {
       const ClosedLoopResult& r = *runs[i].run;
