@@ -19,4 +19,9 @@ run sect2_7_heave "Sect. 2.7 (Figs. 2.24-2.25): T3 = T4 = 2 V, 300 s; expect w -
   --scenario examples/scenarios/book_sect2_7_heave.yaml
 run sect3_7_t1t2 "Sect. 3.7 (Figs. 3.30-3.31): T1 = T2 = 5 V, 300 s" \
   --scenario examples/scenarios/book_sect3_7_t1t2.yaml
-echo "Results in results/: CSV (t, 12 states, commands), MAT (t, eout, bout, u) and PNG plots."
+echo "== Chapter 4: every controller on the book's task (x_d = y_d = 2 m) in a 0.2 m/s current"
+"$ROVBENCH" compare --scenario scenarios/current_disturbance.yaml --out results/compare_current.md \
+  --format markdown --plot results/compare_current.png
+echo
+echo "Results in results/: CSV (t, 12 states, commands), MAT (t, eout, bout, u) and PNG plots; the"
+echo "controller comparison as results/compare_current.md and .png."
