@@ -3,10 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <random>
 #include <string>
 
 #include "rovbench/analysis/state_space.h"
+#include "rovbench/model/errors.h"
 #include "rovbench/model/types.h"
 
 namespace rovbench::test {
@@ -70,6 +72,22 @@ inline MatX RandomMatrix(Eigen::Index rows, Eigen::Index cols) {
     for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = Uniform(-1.0, 1.0);
   }
   return m;
+}
+
+/// The message of the InputError `f` throws, or "(no InputError)".
+inline std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+/// `text` contains `part`; the failure message shows both.
+inline ::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "\"" << text << "\" does not contain \"" << part << "\"";
 }
 
 }  // namespace rovbench::test

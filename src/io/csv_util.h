@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,5 +45,35 @@ inline void WriteBytes(const std::string& tmp, const std::string& path, const fm
   if (std::fclose(f) != 0 && err == 0) err = errno;
   if (err != 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
 }
+
+/// Reads a text file line by line, counting lines and dropping a Windows '\r', for messages that
+/// name "path:line".
+class LineReader {
+ public:
+  explicit LineReader(const std::string& path) : path_(path), in_(path, std::ios::binary) {
+    if (!in_) throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
+  }
+  /// The next line into line(); false at the end of the file.
+  bool Next() {
+    if (!std::getline(in_, line_)) return false;
+    ++line_no_;
+    if (!line_.empty() && line_.back() == '\r') line_.pop_back();  // files edited on Windows
+    return true;
+  }
+  const std::string& line() const { return line_; }
+  int line_no() const { return line_no_; }
+  void set_line_no(int n) { line_no_ = n; }
+  bool bad() const { return in_.bad(); }
+  /// "path:line: what".
+  InputError Error(const std::string& what) const {
+    return InputError(fmt::format("{}:{}: {}", path_, line_no_, what));
+  }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  std::string line_;
+  int line_no_ = 0;
+};
 
 }  // namespace rovbench::csvutil

@@ -79,23 +79,13 @@ void WriteIdentificationCsv(const IdentificationData& d, const std::string& path
 }
 
 IdentificationData ReadIdentificationCsv(const std::string& path, const IdentificationReadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
-
-  std::string line;
-  int line_no = 0;
-  auto next_line = [&]() -> bool {
-    if (!std::getline(in, line)) return false;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();  // files edited on Windows
-    return true;
-  };
-  auto error = [&](const std::string& what) {
-    return InputError(fmt::format("{}:{}: {}", path, line_no, what));
-  };
+  csvutil::LineReader reader(path);
+  const std::string& line = reader.line();
+  auto next_line = [&] { return reader.Next(); };
+  auto error = [&](const std::string& what) { return reader.Error(what); };
 
   if (!next_line()) {
-    line_no = 1;
+    reader.set_line_no(1);
     throw error("empty file, expected the header line t_s,u1_V,...");
   }
   // Copies: `line` is reused for the rows.
@@ -196,11 +186,12 @@ IdentificationData ReadIdentificationCsv(const std::string& path, const Identifi
       throw error(fmt::format("time {} s does not increase (line {} has {} s)", t, prev_line, prev_t));
     }
     prev_t = t;
-    prev_line = line_no;
+    prev_line = reader.line_no();
   }
-  if (in.bad()) throw InputError(fmt::format("{}: read error", path));
+  if (reader.bad()) throw InputError(fmt::format("{}: read error", path));
   if (values.empty()) {
-    throw InputError(fmt::format("{}:{}: no data rows after the header", path, std::max(line_no, 1)));
+    throw InputError(
+        fmt::format("{}:{}: no data rows after the header", path, std::max(reader.line_no(), 1)));
   }
 
   const auto n = static_cast<Eigen::Index>(values.size() / static_cast<size_t>(n_cols));

@@ -157,23 +157,13 @@ void WriteResult(const SimulationResult& r, const std::string& path) {
 }
 
 SimulationResult ReadResultCsv(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
-
-  std::string line;
-  int line_no = 0;
-  auto next_line = [&]() -> bool {
-    if (!std::getline(in, line)) return false;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();  // files edited on Windows
-    return true;
-  };
-  auto error = [&](const std::string& what) {
-    return InputError(fmt::format("{}:{}: {}", path, line_no, what));
-  };
+  csvutil::LineReader reader(path);
+  const std::string& line = reader.line();
+  auto next_line = [&] { return reader.Next(); };
+  auto error = [&](const std::string& what) { return reader.Error(what); };
 
   if (!next_line()) {
-    line_no = 1;
+    reader.set_line_no(1);
     throw error("empty file, expected a header line");
   }
   const std::vector<std::string_view> header = SplitCells(line);
@@ -223,7 +213,7 @@ SimulationResult ReadResultCsv(const std::string& path) {
     }
     prev_t = t;
   }
-  if (in.bad()) throw InputError(fmt::format("{}: read error", path));
+  if (reader.bad()) throw InputError(fmt::format("{}: read error", path));
 
   const Eigen::Index n_samples = static_cast<Eigen::Index>(values.size() / n_used);
   const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> table(

@@ -32,14 +32,7 @@ constexpr double kNrr = 6.079;
 
 double SteadyHeave(double force) { return (-kZw + std::sqrt(kZw * kZw + 4.0 * kZww * force)) / (2.0 * kZww); }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using test::ErrorOf;
 
 // Mean and ripple (max - min) of row `i` of the states over the last `n` samples.
 std::pair<double, double> Tail(const SimulationResult& r, int i, int n) {

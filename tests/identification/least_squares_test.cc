@@ -30,20 +30,9 @@ MatX ScaledRegressors(std::mt19937_64& rng, int N) {
   return H;
 }
 
-// The InputError message f throws, or a note that it threw none.
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using test::ErrorOf;
 
-::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "\"" << text << "\" does not contain \"" << part << "\"";
-}
+using test::Contains;
 
 TEST(LeastSquares, RecoversNoiseFreeParameters) {
   // Householder QR is backward stable: the error is about cond(H) * eps. After the column scaling

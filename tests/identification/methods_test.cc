@@ -21,19 +21,9 @@ namespace {
 constexpr double kMass = 75.0;  // Table 3.11
 constexpr double kDt = 0.01;    // the book's 100 Hz sampling (Sect. 3.6.4)
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using test::ErrorOf;
 
-::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "\"" << text << "\" does not contain \"" << part << "\"";
-}
+using test::Contains;
 
 VecX Range(double first, double step, int n) {
   VecX v(n);

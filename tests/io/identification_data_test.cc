@@ -17,6 +17,7 @@
 
 #include "rovbench/model/errors.h"
 #include "rovbench/model/vehicle.h"
+#include "test_util.h"
 
 namespace rovbench {
 namespace {
@@ -49,14 +50,7 @@ IdentificationData MakeData() {
   return d;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using test::ErrorOf;
 
 class IdentificationDataTest : public ::testing::Test {
  protected:
