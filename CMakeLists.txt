@@ -5,12 +5,15 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The libraries also go into the Python module (a shared object), so they are built as PIC.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
 option(ROVBENCH_BUILD_TESTS "Build the unit tests" ON)
 option(ROVBENCH_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(ROVBENCH_BUILD_WEB "Build the browser viewer's page (needs Node.js and npm at build time only)" ON)
 option(ROVBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -63,6 +66,7 @@ add_library(rovbench_core
   src/control/mpc_controllers.cc
   src/control/reference.cc
   src/sim/closed_loop.cc
+  src/sim/live.cc
   src/identification/experiments.cc
   src/identification/free_decay.cc
   src/identification/least_squares.cc
@@ -97,6 +101,39 @@ add_library(rovbench::io ALIAS rovbench_io)
 target_link_libraries(rovbench_io PUBLIC rovbench::core yaml-cpp PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO PkgConfig::PLPLOT)
 target_compile_definitions(rovbench_io PRIVATE ROVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The viewer's server (Boost.Beast, header-only in Debian's libboost-dev) and what it sends.
+find_package(Threads REQUIRED)
+add_library(rovbench_web
+  src/web/server.cc
+  src/web/viewer_data.cc
+)
+add_library(rovbench::web ALIAS rovbench_web)
+target_link_libraries(rovbench_web PUBLIC rovbench::io PRIVATE Boost::headers Threads::Threads nlohmann_json::nlohmann_json)
+
+# The page: three.js and uPlot from npm, bundled by Vite into build/<preset>/web, which the server
+# reads at start; users need no Node.js at run time. node_modules lives in web/ (git-ignored) and is
+# refreshed by `npm ci` only when the lock file changes.
+set(ROVBENCH_WEB_OUT ${CMAKE_BINARY_DIR}/web)
+if(ROVBENCH_BUILD_WEB)
+  find_program(NPM_EXECUTABLE npm REQUIRED)
+  find_program(NODE_EXECUTABLE node REQUIRED)
+  set(web_dir ${PROJECT_SOURCE_DIR}/web)
+  file(GLOB_RECURSE web_sources CONFIGURE_DEPENDS ${web_dir}/src/*)
+  add_custom_command(
+    OUTPUT ${web_dir}/node_modules/.package-lock.json
+    COMMAND ${NPM_EXECUTABLE} ci --no-audit --no-fund --loglevel=error
+    DEPENDS ${web_dir}/package.json ${web_dir}/package-lock.json
+    WORKING_DIRECTORY ${web_dir}
+    COMMENT "npm ci: the viewer's packages")
+  add_custom_command(
+    OUTPUT ${ROVBENCH_WEB_OUT}/index.html
+    COMMAND ${CMAKE_COMMAND} -E env ROVBENCH_WEB_OUT=${ROVBENCH_WEB_OUT} ${NPM_EXECUTABLE} run --silent build
+    DEPENDS ${web_dir}/node_modules/.package-lock.json ${web_dir}/index.html ${web_dir}/vite.config.js ${web_sources}
+    WORKING_DIRECTORY ${web_dir}
+    COMMENT "vite build: the viewer's page")
+  add_custom_target(web_page ALL DEPENDS ${ROVBENCH_WEB_OUT}/index.html)
+endif()
+
 add_executable(rovbench
   apps/rovbench/main.cc
   apps/rovbench/cmd_simulate.cc
@@ -108,8 +145,15 @@ add_executable(rovbench
   apps/rovbench/cmd_identify.cc
   apps/rovbench/cli_util.cc
   apps/rovbench/closed_loop_setup.cc
+  apps/rovbench/cmd_view.cc
+  apps/rovbench/cmd_live.cc
+  apps/rovbench/web_util.cc
 )
-target_link_libraries(rovbench PRIVATE rovbench::io CLI11::CLI11)
+target_link_libraries(rovbench PRIVATE rovbench::io rovbench::web CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(rovbench PRIVATE ROVBENCH_WEB_DIR_DEFAULT="${ROVBENCH_WEB_OUT}")
+if(ROVBENCH_BUILD_WEB)
+  add_dependencies(rovbench web_page)
+endif()
 
 if(ROVBENCH_BUILD_TESTS)
   enable_testing()

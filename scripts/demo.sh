@@ -22,6 +22,10 @@ run sect3_7_t1t2 "Sect. 3.7 (Figs. 3.30-3.31): T1 = T2 = 5 V, 300 s" \
 echo "== Chapter 4: every controller on the book's task (x_d = y_d = 2 m) in a 0.2 m/s current"
 "$ROVBENCH" compare --scenario scenarios/current_disturbance.yaml --out results/compare_current.md \
   --format markdown --plot results/compare_current.png
+"$ROVBENCH" control --scenario scenarios/current_disturbance.yaml --controller mpc --quiet \
+  --out results/control_mpc_current.csv
 echo
 echo "Results in results/: CSV (t, 12 states, commands), MAT (t, eout, bout, u) and PNG plots; the"
 echo "controller comparison as results/compare_current.md and .png."
+echo "See a run in 3D in the browser:  $ROVBENCH view results/control_mpc_current.csv"
+echo "Fly the ROV yourself:            $ROVBENCH live   (docs/viewer.md)"

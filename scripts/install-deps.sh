@@ -19,6 +19,8 @@ PACKAGES=(
   libdlib-dev          # box-constrained QP of the thrust allocation and the MPC
   libfuzzylite-dev     # fuzzy-logic controllers (.fll rule bases)
   libalglib-dev        # QP solver of the model predictive controllers (minqp)
+  nodejs               # builds the viewer's page (npm ci, vite build); not needed to run it
+  chromium             # the viewer's browser tests (driven by playwright-core)
 )
 
 missing=()
@@ -27,6 +29,10 @@ for p in "${PACKAGES[@]}"; do
     missing+=("$p")
   fi
 done
+# Debian's nodejs comes without npm (a package of its own); a nodejs from elsewhere may bundle it.
+if ! command -v npm >/dev/null 2>&1 && [[ " ${missing[*]} " != *" npm "* ]]; then
+  missing+=(npm)
+fi
 
 if ((${#missing[@]} == 0)); then
   exit 0

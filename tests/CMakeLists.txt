@@ -20,6 +20,7 @@ rovbench_test(test_model
 rovbench_test(test_sim
   sim/simulator_test.cc
   sim/open_loop_test.cc
+  sim/live_test.cc
 )
 rovbench_test(test_analysis
   analysis/book_linear_test.cc
@@ -53,6 +54,20 @@ rovbench_test(test_identification
   identification/least_squares_test.cc
   identification/methods_test.cc
 )
-rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc cli/identify_test.cc)
-target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
+rovbench_test(test_web
+  web/server_test.cc
+  web/viewer_data_test.cc
+)
+target_link_libraries(test_web PRIVATE rovbench::web Boost::headers Threads::Threads nlohmann_json::nlohmann_json)
+rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc cli/identify_test.cc cli/web_cli_test.cc)
+target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
 add_dependencies(test_cli rovbench)
+
+# The viewer in a real browser: Debian's chromium driven by playwright-core (web/tests/). Screenshots
+# go to build/<preset>/test-artifacts/web, kept as the CI run's artefacts.
+if(ROVBENCH_BUILD_WEB)
+  add_test(NAME web_e2e COMMAND ${NODE_EXECUTABLE} --test ${PROJECT_SOURCE_DIR}/web/tests/)
+  set_tests_properties(web_e2e PROPERTIES
+    TIMEOUT 300
+    ENVIRONMENT "ROVBENCH=$<TARGET_FILE:rovbench>;ROVBENCH_WEB_DIR=${ROVBENCH_WEB_OUT};ROVBENCH_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
+endif()

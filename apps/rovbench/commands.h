@@ -16,5 +16,7 @@ Action AddControl(CLI::App& app);
 Action AddCompare(CLI::App& app);
 Action AddExperiment(CLI::App& app);
 Action AddIdentify(CLI::App& app);
+Action AddView(CLI::App& app);
+Action AddLive(CLI::App& app);
 
 }  // namespace rovbench::cli

@@ -24,14 +24,16 @@ int main(int argc, char** argv) {
   const auto compare_action = rovbench::cli::AddCompare(app);
   const auto experiment_action = rovbench::cli::AddExperiment(app);
   const auto identify_action = rovbench::cli::AddIdentify(app);
+  const auto view_action = rovbench::cli::AddView(app);
+  const auto live_action = rovbench::cli::AddLive(app);
   // CLI11 would only say "a subcommand is required"; name the word it did not know.
   if (argc > 1 && argv[1][0] != '-') {
     const std::string sub = argv[1];
     if (sub != "simulate" && sub != "vehicle" && sub != "analyze" && sub != "control" && sub != "compare" &&
-        sub != "experiment" && sub != "identify") {
+        sub != "experiment" && sub != "identify" && sub != "view" && sub != "live") {
       fmt::print(stderr,
                  "rovbench: error: unknown subcommand '{}' (expected simulate, analyze, control, compare, "
-                 "experiment, identify or vehicle; see --help)\n",
+                 "experiment, identify, view, live or vehicle; see --help)\n",
                  sub);
       return 2;
     }
@@ -62,6 +64,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("compare")) return compare_action();
     if (app.got_subcommand("experiment")) return experiment_action();
     if (app.got_subcommand("identify")) return identify_action();
+    if (app.got_subcommand("view")) return view_action();
+    if (app.got_subcommand("live")) return live_action();
     return 2;
   } catch (const rovbench::InputError& e) {
     fmt::print(stderr, "rovbench: error: {}\n", e.what());

@@ -87,6 +87,23 @@ void WriteMatVariable(mat_t* mat, const char* name, MatX& data, const std::strin
   if (status != 0) throw InputError(fmt::format("{}: cannot write: matio failed to write '{}'", path, name));
 }
 
+// One real double matrix from a MAT file, as matio reads it (column-major, like Eigen's MatX).
+MatX ReadMatVariable(mat_t* mat, const char* name, const std::string& path) {
+  matvar_t* var = Mat_VarRead(mat, name);
+  if (var == nullptr) throw InputError(fmt::format("{}: no variable '{}'", path, name));
+  const bool ok =
+      var->class_type == MAT_C_DOUBLE && var->isComplex == 0 && var->rank == 2 && var->data != nullptr;
+  MatX m;
+  if (ok) {
+    m = Eigen::Map<const MatX>(static_cast<const double*>(var->data), static_cast<Eigen::Index>(var->dims[0]),
+                               static_cast<Eigen::Index>(var->dims[1]));
+  }
+  Mat_VarFree(var);
+  if (!ok) throw InputError(fmt::format("{}: variable '{}' must be a real double matrix", path, name));
+  if (!m.allFinite()) throw InputError(fmt::format("{}: variable '{}' holds a non-finite value", path, name));
+  return m;
+}
+
 }  // namespace
 
 void WriteResultCsv(const SimulationResult& r, const std::string& path,
@@ -156,7 +173,46 @@ void WriteResult(const SimulationResult& r, const std::string& path) {
   }
 }
 
-SimulationResult ReadResultCsv(const std::string& path) {
+SimulationResult ReadResultCsv(const std::string& path) { return ReadResultCsv(path, nullptr); }
+
+SimulationResult ReadResultMat(const std::string& path) {
+  mat_t* mat = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
+  if (mat == nullptr) throw InputError(fmt::format("{}: cannot open as a MAT file", path));
+  MatX t, eout, bout, u;
+  try {
+    t = ReadMatVariable(mat, "t", path);
+    eout = ReadMatVariable(mat, "eout", path);
+    bout = ReadMatVariable(mat, "bout", path);
+    u = ReadMatVariable(mat, "u", path);
+  } catch (...) {
+    Mat_Close(mat);
+    throw;
+  }
+  Mat_Close(mat);
+  if (t.cols() != 1 && t.rows() == 1) t.transposeInPlace();
+  const Eigen::Index n = t.rows();
+  if (t.cols() != 1 || n == 0) throw InputError(fmt::format("{}: 't' must be an N x 1 vector", path));
+  if (eout.rows() != n || eout.cols() != 6)
+    throw InputError(fmt::format("{}: 'eout' is {}x{}, expected {}x6", path, eout.rows(), eout.cols(), n));
+  if (bout.rows() != n || bout.cols() != 6)
+    throw InputError(fmt::format("{}: 'bout' is {}x{}, expected {}x6", path, bout.rows(), bout.cols(), n));
+  if (u.rows() != n) throw InputError(fmt::format("{}: 'u' has {} rows, expected {}", path, u.rows(), n));
+  for (Eigen::Index k = 1; k < n; ++k) {
+    if (!(t(k) > t(k - 1))) {
+      throw InputError(
+          fmt::format("{}: 't' does not increase at row {} ({} after {})", path, k + 1, t(k), t(k - 1)));
+    }
+  }
+  SimulationResult r;
+  r.t = t.col(0);
+  r.states.resize(12, n);
+  r.states.topRows(6) = eout.transpose();
+  r.states.bottomRows(6) = bout.transpose();
+  r.commands = u.transpose();
+  return r;
+}
+
+SimulationResult ReadResultCsv(const std::string& path, ResultColumns* extra) {
   csvutil::LineReader reader(path);
   const std::string& line = reader.line();
   auto next_line = [&] { return reader.Next(); };
@@ -184,7 +240,11 @@ SimulationResult ReadResultCsv(const std::string& path) {
     }
     ++n_cmd;
   }
-  const int n_used = 1 + kNumStates + n_cmd;
+  // Further columns are read (and checked) only when the caller wants them.
+  const int n_used = extra != nullptr ? n_header : 1 + kNumStates + n_cmd;
+  // `header` views the reader's line buffer, which the data rows overwrite: keep copies.
+  const std::vector<std::string> names(header.begin(), header.end());
+  const auto column_name = [&](int c) { return names[static_cast<std::size_t>(c)]; };
 
   std::vector<double> values;  // row-major, n_used per sample
   double prev_t = 0.0;
@@ -199,10 +259,10 @@ SimulationResult ReadResultCsv(const std::string& path) {
       double v = 0.0;
       const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
       if (cell.empty() || ec != std::errc() || end != cell.data() + cell.size()) {
-        throw error(fmt::format("column {} ({}): '{}' is not a number", c + 1, ColumnName(c), cell));
+        throw error(fmt::format("column {} ({}): '{}' is not a number", c + 1, column_name(c), cell));
       }
       if (!std::isfinite(v)) {
-        throw error(fmt::format("column {} ({}): non-finite value", c + 1, ColumnName(c)));
+        throw error(fmt::format("column {} ({}): non-finite value", c + 1, column_name(c)));
       }
       values.push_back(v);
     }
@@ -221,7 +281,12 @@ SimulationResult ReadResultCsv(const std::string& path) {
   SimulationResult r;
   r.t = table.col(0);
   r.states = table.middleCols(1, kNumStates).transpose();
-  r.commands = table.rightCols(n_cmd).transpose();
+  r.commands = table.middleCols(1 + kNumStates, n_cmd).transpose();
+  if (extra != nullptr) {
+    const int first = 1 + kNumStates + n_cmd;
+    extra->names.assign(names.begin() + first, names.end());
+    extra->values = table.rightCols(n_header - first).transpose();
+  }
   return r;
 }
 

@@ -25,4 +25,17 @@ void WriteResult(const SimulationResult& r, const std::string& path);
 /// ignored). Throws InputError naming the file and line on a malformed file.
 SimulationResult ReadResultCsv(const std::string& path);
 
+/// Columns of a result file after the commands (a closed-loop run's x_d ... psi_d).
+struct ResultColumns {
+  std::vector<std::string> names;  ///< header names (C)
+  MatX values;                     ///< C x N
+};
+/// The same, also returning the further columns through `extra` (when not null), which must then
+/// be numbers and finite too.
+SimulationResult ReadResultCsv(const std::string& path, ResultColumns* extra);
+
+/// Reads a MAT file as WriteResultMat writes it (t N x 1 or 1 x N, eout and bout N x 6, u N x n).
+/// Throws InputError naming the file and the variable that is missing, mis-sized or non-finite.
+SimulationResult ReadResultMat(const std::string& path);
+
 }  // namespace rovbench
