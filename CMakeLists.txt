@@ -41,6 +41,8 @@ pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
 find_library(ALGLIB_LIBRARY alglib REQUIRED)
 find_path(ALGLIB_INCLUDE_DIR libalglib/optimization.h REQUIRED)
 
+find_package(Threads REQUIRED)
+
 # Model, simulation and analysis: no file formats, no plotting.
 add_library(rovbench_core
   src/model/vehicle.cc
@@ -71,6 +73,8 @@ add_library(rovbench_core
   src/identification/free_decay.cc
   src/identification/least_squares.cc
   src/identification/methods.cc
+  src/study/uncertainty.cc
+  src/study/montecarlo.cc
 )
 add_library(rovbench::core ALIAS rovbench_core)
 target_include_directories(rovbench_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
@@ -81,6 +85,7 @@ target_include_directories(rovbench_core PRIVATE ${ALGLIB_INCLUDE_DIR})
 # Debian's libfuzzylite.so also exports a main() (its console); every executable here defines its own
 # main in an object file or links gtest_main ahead of the core's dependencies, so that one wins.
 target_link_libraries(rovbench_core PRIVATE PkgConfig::FUZZYLITE)
+target_link_libraries(rovbench_core PUBLIC Threads::Threads)  # the Monte Carlo workers
 target_compile_definitions(rovbench_core PRIVATE ROVBENCH_FUZZY_DIR="${PROJECT_SOURCE_DIR}/data/fuzzy")
 
 # File formats and plots.
@@ -96,13 +101,15 @@ add_library(rovbench_io
   src/io/comparison_report.cc
   src/io/identification_data.cc
   src/io/identification_plots.cc
+  src/io/mat_interchange.cc
+  src/io/uncertainty_yaml.cc
+  src/io/montecarlo_report.cc
 )
 add_library(rovbench::io ALIAS rovbench_io)
 target_link_libraries(rovbench_io PUBLIC rovbench::core yaml-cpp PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO PkgConfig::PLPLOT)
 target_compile_definitions(rovbench_io PRIVATE ROVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The viewer's server (Boost.Beast, header-only in Debian's libboost-dev) and what it sends.
-find_package(Threads REQUIRED)
 add_library(rovbench_web
   src/web/server.cc
   src/web/viewer_data.cc
@@ -148,11 +155,33 @@ add_executable(rovbench
   apps/rovbench/cmd_view.cc
   apps/rovbench/cmd_live.cc
   apps/rovbench/web_util.cc
+  apps/rovbench/cmd_montecarlo.cc
 )
 target_link_libraries(rovbench PRIVATE rovbench::io rovbench::web CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(rovbench PRIVATE ROVBENCH_WEB_DIR_DEFAULT="${ROVBENCH_WEB_OUT}")
 if(ROVBENCH_BUILD_WEB)
   add_dependencies(rovbench web_page)
+endif()
+
+# The Python module `rovbench` (pybind11, numpy): build/<preset>/python/rovbench/{__init__.py,
+# _rovbench*.so}, imported with PYTHONPATH=build/<preset>/python (docs/python.md). Not in the sanitizer
+# build: an ASan extension needs libasan preloaded into the interpreter.
+option(ROVBENCH_BUILD_PYTHON "Build the Python module rovbench (pybind11, numpy)" ON)
+if(ROVBENCH_BUILD_PYTHON AND NOT ROVBENCH_SANITIZE)
+  # Debian's interpreter, where python3-numpy and python3-pytest live (the `python3` first on PATH
+  # may be another one without them).
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the rovbench module")
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.10 CONFIG REQUIRED)
+  # NO_EXTRAS: no LTO; the static libraries are not LTO objects, and the LTO link costs a minute here.
+  pybind11_add_module(rovbench_python MODULE NO_EXTRAS python/rovbench_py.cc)
+  set_target_properties(rovbench_python PROPERTIES OUTPUT_NAME _rovbench
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/rovbench)
+  target_link_libraries(rovbench_python PRIVATE rovbench::io)
+  # The package's pure-Python files (__init__.py, dask.py) beside the extension.
+  file(GLOB rovbench_py_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/rovbench/*.py)
+  add_custom_command(TARGET rovbench_python POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${rovbench_py_files} ${CMAKE_BINARY_DIR}/python/rovbench/)
 endif()
 
 if(ROVBENCH_BUILD_TESTS)

@@ -3,7 +3,7 @@ JOBS ?= 2
 BUILD := build/release
 BENCH_ARGS ?=
 
-.PHONY: all deps build demo test bench asan format clean
+.PHONY: all deps build demo test bench bench-dask asan format clean
 
 all: build
 
@@ -22,6 +22,10 @@ test: build
 
 bench: build
 	$(BUILD)/benchmarks/rovbench_bench $(BENCH_ARGS)
+
+# Monte Carlo throughput on a local Dask cluster against threads (docs/montecarlo.md).
+bench-dask: build
+	PYTHONPATH=$(BUILD)/python /usr/bin/python3 benchmarks/dask_throughput.py $(BENCH_ARGS)
 
 asan: deps
 	cmake --preset asan

@@ -24,8 +24,11 @@ echo "== Chapter 4: every controller on the book's task (x_d = y_d = 2 m) in a 0
   --format markdown --plot results/compare_current.png
 "$ROVBENCH" control --scenario scenarios/current_disturbance.yaml --controller mpc --quiet \
   --out results/control_mpc_current.csv
+echo "== Monte Carlo: the tuned PID-P and backstepping over +-30 % uncertainty in added mass and damping"
+"$ROVBENCH" montecarlo --samples 100 --controllers pid-p,backstepping --out results/montecarlo
 echo
 echo "Results in results/: CSV (t, 12 states, commands), MAT (t, eout, bout, u) and PNG plots; the"
-echo "controller comparison as results/compare_current.md and .png."
+echo "controller comparison as results/compare_current.md and .png; the Monte Carlo study in results/montecarlo/."
+echo "Python: PYTHONPATH=$(dirname "$ROVBENCH")/python /usr/bin/python3 examples/python/book_figure.py results/"
 echo "See a run in 3D in the browser:  $ROVBENCH view results/control_mpc_current.csv"
 echo "Fly the ROV yourself:            $ROVBENCH live   (docs/viewer.md)"

@@ -19,6 +19,9 @@ PACKAGES=(
   libdlib-dev          # box-constrained QP of the thrust allocation and the MPC
   libfuzzylite-dev     # fuzzy-logic controllers (.fll rule bases)
   libalglib-dev        # QP solver of the model predictive controllers (minqp)
+  pybind11-dev python3-dev python3-numpy   # the Python module
+  python3-pytest python3-matplotlib python3-scipy   # its tests, the example's plots, MAT checks via scipy.io
+  python3-distributed  # Monte Carlo studies on a Dask cluster
   nodejs               # builds the viewer's page (npm ci, vite build); not needed to run it
   chromium             # the viewer's browser tests (driven by playwright-core)
 )

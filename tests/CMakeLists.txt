@@ -46,20 +46,26 @@ rovbench_test(test_io
   io/results_test.cc
   io/comparison_report_test.cc
   io/identification_data_test.cc
+  io/mat_interchange_test.cc
+  io/uncertainty_yaml_test.cc
 )
-target_link_libraries(test_io PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(test_io PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO)  # writes book-style MAT files directly
 rovbench_test(test_identification
   identification/experiments_test.cc
   identification/free_decay_test.cc
   identification/least_squares_test.cc
   identification/methods_test.cc
 )
+rovbench_test(test_study
+  study/uncertainty_test.cc
+  study/montecarlo_test.cc
+)
 rovbench_test(test_web
   web/server_test.cc
   web/viewer_data_test.cc
 )
 target_link_libraries(test_web PRIVATE rovbench::web Boost::headers Threads::Threads nlohmann_json::nlohmann_json)
-rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc cli/identify_test.cc cli/web_cli_test.cc)
+rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc cli/identify_test.cc cli/web_cli_test.cc cli/montecarlo_cli_test.cc)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
 add_dependencies(test_cli rovbench)
 
@@ -70,4 +76,12 @@ if(ROVBENCH_BUILD_WEB)
   set_tests_properties(web_e2e PROPERTIES
     TIMEOUT 300
     ENVIRONMENT "ROVBENCH=$<TARGET_FILE:rovbench>;ROVBENCH_WEB_DIR=${ROVBENCH_WEB_OUT};ROVBENCH_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
+endif()
+
+# The Python module's tests (pytest), with Debian's interpreter.
+if(ROVBENCH_BUILD_PYTHON AND NOT ROVBENCH_SANITIZE)
+  add_test(NAME python_tests
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python_tests PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ROVBENCH_CLI=$<TARGET_FILE:rovbench>;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
 endif()

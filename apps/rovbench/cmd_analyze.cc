@@ -21,6 +21,7 @@
 #include "rovbench/io/analysis_plots.h"
 #include "rovbench/io/analysis_report.h"
 #include "rovbench/io/atomic_file.h"
+#include "rovbench/io/mat_interchange.h"
 #include "rovbench/io/plot.h"
 #include "rovbench/io/vehicle_yaml.h"
 #include "rovbench/model/errors.h"
@@ -32,7 +33,7 @@ namespace {
 
 struct AnalyzeFlags {
   std::string vehicle, model = "full", method = "book", plane, operating_point, inputs, format = "text",
-                       plots, out;
+                       plots, out, mat_out;
   std::string frequency_grid = "-5,2,100", step_inputs;
   int book_states = 6;
   double scaling_frequency = 0.38;
@@ -93,6 +94,9 @@ int Run(const AnalyzeFlags& f) {
     throw InputError(fmt::format("--duration: {} must be positive", f.duration));
   }
 
+  if (!f.mat_out.empty() && !HasMatExtension(f.mat_out)) {
+    throw InputError(fmt::format("--mat-out: '{}' must end in .mat", f.mat_out));
+  }
   if (!f.plots.empty() && !std::filesystem::is_directory(f.plots)) {
     throw InputError(fmt::format("--plots: '{}' is not a directory", f.plots));
   }
@@ -223,6 +227,7 @@ int Run(const AnalyzeFlags& f) {
       }
     });
   }
+  if (!f.mat_out.empty()) WriteStateSpaceMat(pred.ss, f.mat_out);
   return 0;
 }
 
@@ -232,7 +237,7 @@ Action AddAnalyze(CLI::App& app) {
   auto f = std::make_shared<AnalyzeFlags>();
   auto* an =
       app.add_subcommand("analyze", "Linearise and analyse: modes, zeros, ranks, interaction, scaling");
-  an->add_option("--vehicle", f->vehicle, "Vehicle file (YAML); default: the built-in benchmark ROV");
+  an->add_option("--vehicle", f->vehicle, "Vehicle file (YAML or MAT); default: the built-in benchmark ROV");
   an->add_option("--model", f->model, "full (default), horizontal, vertical or station-keeping")
       ->check(CLI::IsMember({"full", "horizontal", "vertical", "station-keeping"}));
   an->add_option("--method", f->method,
@@ -259,6 +264,10 @@ Action AddAnalyze(CLI::App& app) {
                  "Commands [V] of the step-response plot (default: --inputs)");
   an->add_option("--duration", f->duration, "Length of the step-response plot [s] (300)");
   an->add_option("--out", f->out, "Write the report to this file instead of standard output");
+  an->add_option(
+      "--mat-out", f->mat_out,
+      "Also write the linear model to this MAT file: A, B, C, D, Ts, StateName, InputName, OutputName "
+      "(MATLAB's ss)");
   return [f]() { return Run(*f); };
 }
 

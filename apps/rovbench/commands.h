@@ -18,5 +18,6 @@ Action AddExperiment(CLI::App& app);
 Action AddIdentify(CLI::App& app);
 Action AddView(CLI::App& app);
 Action AddLive(CLI::App& app);
+Action AddMonteCarlo(CLI::App& app);
 
 }  // namespace rovbench::cli

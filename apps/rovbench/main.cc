@@ -26,14 +26,15 @@ int main(int argc, char** argv) {
   const auto identify_action = rovbench::cli::AddIdentify(app);
   const auto view_action = rovbench::cli::AddView(app);
   const auto live_action = rovbench::cli::AddLive(app);
+  const auto montecarlo_action = rovbench::cli::AddMonteCarlo(app);
   // CLI11 would only say "a subcommand is required"; name the word it did not know.
   if (argc > 1 && argv[1][0] != '-') {
     const std::string sub = argv[1];
     if (sub != "simulate" && sub != "vehicle" && sub != "analyze" && sub != "control" && sub != "compare" &&
-        sub != "experiment" && sub != "identify" && sub != "view" && sub != "live") {
+        sub != "experiment" && sub != "identify" && sub != "view" && sub != "live" && sub != "montecarlo") {
       fmt::print(stderr,
                  "rovbench: error: unknown subcommand '{}' (expected simulate, analyze, control, compare, "
-                 "experiment, identify, view, live or vehicle; see --help)\n",
+                 "experiment, identify, view, live, montecarlo or vehicle; see --help)\n",
                  sub);
       return 2;
     }
@@ -66,6 +67,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("identify")) return identify_action();
     if (app.got_subcommand("view")) return view_action();
     if (app.got_subcommand("live")) return live_action();
+    if (app.got_subcommand("montecarlo")) return montecarlo_action();
     return 2;
   } catch (const rovbench::InputError& e) {
     fmt::print(stderr, "rovbench: error: {}\n", e.what());

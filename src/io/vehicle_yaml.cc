@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "rovbench/io/mat_interchange.h"
 #include "rovbench/model/errors.h"
 #include "yaml_util.h"
 
@@ -159,6 +160,13 @@ Vehicle FromPatch(const yamlio::Ctx& root) {
   Vehicle v;
   if (p.base_path.empty()) {
     v = BenchmarkVehicle();
+  } else if (HasMatExtension(p.base_path)) {
+    // A MAT vehicle (mat_interchange.h) is never a patch; its errors name the file and variable.
+    try {
+      v = ReadVehicleMat(p.base_path);
+    } catch (const InputError& e) {
+      parsed.base_ctx.Fail(fmt::format("cannot load the base vehicle: {}", e.what()));
+    }
   } else {
     yamlio::Ctx base;
     try {
@@ -198,9 +206,14 @@ Vehicle VehicleFromYaml(const std::string& text, const std::string& source) {
   return FromAny(root);
 }
 
-Vehicle LoadVehicle(const std::string& path) { return FromAny(yamlio::ParseFile(path)); }
+Vehicle LoadVehicle(const std::string& path) {
+  // A .mat file is MATLAB's (the book's rovmodel75kg.mat or WriteVehicleMat's); anything else is YAML.
+  if (HasMatExtension(path)) return ReadVehicleMat(path);
+  return FromAny(yamlio::ParseFile(path));
+}
 
 std::optional<VehiclePatch> ReadVehiclePatch(const std::string& path) {
+  if (HasMatExtension(path)) return std::nullopt;  // a MAT vehicle is never a patch
   const yamlio::Ctx root = yamlio::ParseFile(path);
   if (!root.Has("base")) return std::nullopt;
   return ParsePatch(root).patch;

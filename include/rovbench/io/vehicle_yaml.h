@@ -15,8 +15,11 @@
 namespace rovbench {
 
 /// Parses and validates a vehicle or a vehicle patch; errors are InputError
-/// "source:line: key: message". A patch's relative base is resolved against source's directory.
+/// "source:line: key: message". A patch's relative base is resolved against source's directory;
+/// the base may be a MAT file (ReadVehicleMat).
 Vehicle VehicleFromYaml(const std::string& text, const std::string& source = "<string>");
+/// The same from a file; a path ending in .mat is read by ReadVehicleMat (io/mat_interchange.h:
+/// the book's variable names, errors "path: variable: message") instead.
 Vehicle LoadVehicle(const std::string& path);
 
 /// YAML text that VehicleFromYaml reads back to an identical vehicle (shortest round-trip
@@ -32,7 +35,8 @@ struct VehiclePatch {
   std::map<int, double> added_mass, linear_damping, quadratic_damping;
 };
 
-/// The patch in `path`, or nullopt when the file is a plain vehicle file (no top-level `base`).
+/// The patch in `path`, or nullopt when the file is a plain vehicle file (no top-level `base`) or a
+/// MAT file.
 /// Checks the patch's own syntax (keys, DOF names, numbers) but does not load its base.
 /// InputError "path:line: key: message" for a bad patch or an unreadable file.
 std::optional<VehiclePatch> ReadVehiclePatch(const std::string& path);

@@ -1,0 +1,217 @@
+// rovbench montecarlo, run as a user runs it: exit statuses, the output files and what they hold,
+// the same files for any thread count, and no files left behind by a failure.
+#include <gtest/gtest.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "rovbench/study/uncertainty.h"
+#include "run_cli.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace rovbench {
+namespace {
+
+using test::CmdResult;
+using test::Contains;
+using test::RunCli;
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> Lines(const std::string& path) {
+  std::vector<std::string> out;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+// RFC 4180 cells of one line.
+std::vector<std::string> Cells(const std::string& line) {
+  std::vector<std::string> cells(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cells.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cells.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      cells.emplace_back();
+    } else {
+      cells.back() += c;
+    }
+  }
+  return cells;
+}
+
+// A number cell: empty (missing), "inf", or a finite decimal that strtod reads whole.
+bool IsNumberCell(const std::string& s) {
+  if (s.empty() || s == "inf") return true;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && errno == 0 && std::isfinite(v);
+}
+
+int FileCount(const fs::path& dir) {
+  return static_cast<int>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+
+TEST(MonteCarloCli, WritesEveryFileAndTheyParse) {
+  test::TempDir dir;
+  const std::string out = dir.Path("study");
+  const CmdResult r = RunCli(
+      "montecarlo --samples 6 --threads 2 --duration 20 --controllers pid-p,pd-gravity "
+      "--seed 3 --out " +
+      out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "ok / failed samples"));
+  EXPECT_TRUE(Contains(r.output, "position_error_2norm [m s^0.5]"));
+  EXPECT_FALSE(Contains(r.output, "[#"));  // no progress bar: stderr is a pipe here
+  EXPECT_EQ(FileCount(out), 4);            // the four outputs, no temporaries
+
+  const std::vector<std::string> samples = Lines(out + "/samples.csv");
+  ASSERT_EQ(samples.size(), 1u + 6u * 2u);
+  const std::vector<std::string> head = Cells(samples[0]);
+  ASSERT_GE(head.size(), 5u + 13u + 27u);
+  EXPECT_EQ(samples[0].rfind("sample,seed,controller,status,reason,added_mass.u,", 0), 0u) << samples[0];
+  EXPECT_EQ(head.size(), 5u + 13u + 27u);  // the default spec's 13 coefficients, 27 metrics
+  EXPECT_EQ(head.back(), "max_abs_pitch");
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    const std::vector<std::string> c = Cells(samples[i]);
+    ASSERT_EQ(c.size(), head.size()) << samples[i];
+    const long sample = std::stol(c[0]);
+    EXPECT_EQ(sample, static_cast<long>((i - 1) / 2));
+    EXPECT_EQ(c[1], std::to_string(SampleSeed(3, static_cast<std::uint64_t>(sample))));
+    EXPECT_EQ(c[2], i % 2 == 1 ? "pid-p" : "pd-gravity");
+    EXPECT_EQ(c[3], "ok");
+    EXPECT_EQ(c[4], "");
+    for (std::size_t k = 5; k < c.size(); ++k)
+      EXPECT_TRUE(IsNumberCell(c[k])) << head[k] << " = '" << c[k] << "'";
+  }
+  const std::vector<std::string> summary = Lines(out + "/summary.csv");
+  ASSERT_EQ(summary.size(), 1u + 2u * 27u);
+  EXPECT_EQ(summary[0], "controller,metric,unit,ok,failed,count,q05,q25,median,q75,q95");
+  for (std::size_t i = 1; i < summary.size(); ++i) {
+    const std::vector<std::string> c = Cells(summary[i]);
+    ASSERT_EQ(c.size(), 11u) << summary[i];
+    EXPECT_EQ(c[3], "6");
+    EXPECT_EQ(c[4], "0");
+    for (std::size_t k = 6; k < c.size(); ++k) EXPECT_TRUE(IsNumberCell(c[k])) << summary[i];
+  }
+  const std::string md = ReadAll(out + "/summary.md");
+  EXPECT_TRUE(Contains(md, "| metric | pid-p: median [5 %, 95 %] | pd-gravity: median [5 %, 95 %] |"));
+  EXPECT_TRUE(Contains(md, "| ok / failed samples | 6 / 0 | 6 / 0 |"));
+  const std::string png = ReadAll(out + "/boxplots.png");
+  EXPECT_GT(png.size(), 10000u);
+  EXPECT_EQ(png.substr(0, 4), "\x89PNG");
+}
+
+TEST(MonteCarloCli, TheFilesDoNotDependOnTheThreadCount) {
+  test::TempDir dir;
+  const std::string args =
+      "montecarlo --samples 5 --duration 10 --controllers pid-p,backstepping --quiet --seed 9 ";
+  const CmdResult one = RunCli(args + "--threads 1 --out " + dir.Path("one"));
+  const CmdResult three = RunCli(args + "--threads 3 --out " + dir.Path("three"));
+  ASSERT_EQ(one.status, 0) << one.output;
+  ASSERT_EQ(three.status, 0) << three.output;
+  EXPECT_TRUE(one.output.empty()) << one.output;  // --quiet
+  for (const char* f : {"samples.csv", "summary.csv", "summary.md"}) {
+    EXPECT_EQ(ReadAll(dir.Path("one") + "/" + f), ReadAll(dir.Path("three") + "/" + f)) << f;
+  }
+}
+
+TEST(MonteCarloCli, DefaultsRunTheBookTaskUnderTheDefaultUncertainty) {
+  test::TempDir dir;
+  const CmdResult r = RunCli("montecarlo --quiet --out " + dir.Path("d"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::vector<std::string> samples = Lines(dir.Path("d") + "/samples.csv");
+  ASSERT_EQ(samples.size(), 101u);  // 100 samples of pid-p
+  EXPECT_EQ(Cells(samples[1])[2], "pid-p");
+  EXPECT_EQ(Cells(samples[100])[0], "99");
+  EXPECT_EQ(Cells(samples[0])[17], "quadratic_damping.r");  // the 13th drawn coefficient
+  EXPECT_EQ(Cells(samples[0])[18], "x_iae");
+}
+
+TEST(MonteCarloCli, FailedSamplesAreRecordedAndTheRunSucceeds) {
+  test::TempDir dir;
+  std::ofstream(dir.Path("u.yaml")) << "quadratic_damping.u: {relative_normal: 0.8}\n";
+  const CmdResult r = RunCli("montecarlo --samples 40 --duration 5 --uncertainty " + dir.Path("u.yaml") +
+                             " --out " + dir.Path("o"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "failed samples; the first, sample"));
+  int failed = 0;
+  for (const std::string& line : Lines(dir.Path("o") + "/samples.csv")) {
+    const std::vector<std::string> c = Cells(line);
+    if (c[3] != "failed") continue;
+    ++failed;
+    EXPECT_TRUE(Contains(c[4], "draw rejected: quadratic_damping.u"));
+    EXPECT_EQ(c[6], "");  // x_iae missing, not "nan"
+  }
+  EXPECT_GT(failed, 0);
+  EXPECT_FALSE(Contains(ReadAll(dir.Path("o") + "/summary.csv"), "nan"));
+}
+
+TEST(MonteCarloCli, BadFlagsAndFilesExitWith2AndWriteNothing) {
+  test::TempDir dir;
+  std::ofstream(dir.Path("bad.yaml"))
+      << "added_mass: {relative_uniform: 0.3}\nadded_mas.u: {relative_uniform: 0.1}\n";
+  std::ofstream(dir.Path("zero.yaml")) << "linear_damping.p: {relative_uniform: 0.3}\n";
+  const std::string out = " --duration 1 --out " + dir.Path("never");
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"--samples 0", "--samples: must be >= 1"},
+      {"--samples many", "--samples"},
+      {"--threads 0", "--threads: must be >= 1"},
+      {"--seed -1", "--seed"},
+      {"--controllers pid-p,nope", "nope"},
+      {"--controllers pid-p,pid-p", "'pid-p' is listed twice"},
+      {"--controllers pid-p,", "--controllers: empty entry"},
+      {"--design maybe", "--design: unknown 'maybe'"},
+      {"--uncertainty " + dir.Path("missing.yaml"), "missing.yaml: cannot open"},
+      {"--uncertainty " + dir.Path("bad.yaml"), "bad.yaml:2: added_mas.u: unknown parameter"},
+      {"--uncertainty " + dir.Path("zero.yaml"), "zero.yaml:1: linear_damping.p: the centre is 0"},
+      {"--allocation sideways", "sideways"},
+  };
+  for (const auto& [flags, message] : cases) {
+    const CmdResult r = RunCli("montecarlo " + flags + out);
+    EXPECT_EQ(r.status, 2) << flags << ": " << r.output;
+    EXPECT_TRUE(Contains(r.output, message)) << flags;
+  }
+  EXPECT_FALSE(fs::exists(dir.Path("never")));
+}
+
+TEST(MonteCarloCli, NoPartialFilesAfterAFailedWrite) {
+  test::TempDir dir;
+  // The plot's name is taken by a directory: the last file cannot be written, so none may appear.
+  const std::string out = dir.Path("o");
+  fs::create_directories(out + "/boxplots.png");
+  const CmdResult r = RunCli("montecarlo --samples 3 --duration 2 --quiet --out " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_TRUE(Contains(r.output, "boxplots.png: cannot write: is a directory"));
+  EXPECT_EQ(FileCount(out), 1) << "only the blocking directory may remain";
+  // --out naming a file is refused before anything runs.
+  std::ofstream(dir.Path("file")) << "x";
+  const CmdResult f = RunCli("montecarlo --samples 3 --duration 2 --quiet --out " + dir.Path("file"));
+  EXPECT_EQ(f.status, 2) << f.output;
+  EXPECT_EQ(ReadAll(dir.Path("file")), "x");
+}
+
+}  // namespace
+}  // namespace rovbench
