@@ -1,7 +1,7 @@
 # The book's claim (Sect. 4.6): under an underwater current the decentralised MPC gives a smaller
 # two-norm of the position error than PID, fuzzy-logic and PI-P cascade control. The book's task
 # (x_d = y_d = 2 m from rest, 300 s, controllers at 100 Hz, the MPCs at 10 Hz) in a steady 0.2 m/s
-# current from the north-east (0.1414 m/s north and east); the book gives no current speed or
+# current flowing towards the north-east (0.1414 m/s north and east); the book gives no current speed or
 # direction. `rovbench compare --scenario scenarios/current_disturbance.yaml` prints the table;
 # docs/control.md reports what it says.
 duration_s: 300
