@@ -268,18 +268,6 @@ py::dict RankDict(const RankResult& r) {
   return d;
 }
 
-const char* StabilityName(Stability s) {
-  switch (s) {
-    case Stability::AsymptoticallyStable:
-      return "asymptotically stable";
-    case Stability::MarginallyStable:
-      return "marginally stable";
-    case Stability::Unstable:
-      return "unstable";
-  }
-  return "unknown";
-}
-
 // ---- Docstrings ---------------------------------------------------------------------------------
 
 constexpr const char* kModuleDoc = R"doc(

@@ -409,4 +409,16 @@ StateSpace MinimalRealization(const StateSpace& ss, double tol) {
   return out;
 }
 
+const char* StabilityName(Stability s) {
+  switch (s) {
+    case Stability::AsymptoticallyStable:
+      return "asymptotically stable";
+    case Stability::MarginallyStable:
+      return "marginally stable";
+    case Stability::Unstable:
+      return "unstable";
+  }
+  return "unknown";
+}
+
 }  // namespace rovbench

@@ -31,18 +31,6 @@ json Complexes(const std::vector<std::complex<double>>& z) {
 // JSON has no infinity: an infinite value is null.
 json Number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
-const char* StabilityName(Stability s) {
-  switch (s) {
-    case Stability::AsymptoticallyStable:
-      return "asymptotically stable";
-    case Stability::MarginallyStable:
-      return "marginally stable";
-    case Stability::Unstable:
-      return "unstable";
-  }
-  return "";
-}
-
 std::string Complex(std::complex<double> z) {
   if (z.imag() == 0.0) return fmt::format("{:.6g}", z.real());
   return fmt::format("{:.6g} {} {:.6g}i", z.real(), z.imag() < 0 ? "-" : "+", std::abs(z.imag()));

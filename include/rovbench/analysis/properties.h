@@ -21,6 +21,9 @@ struct Mode {
 
 enum class Stability { AsymptoticallyStable, MarginallyStable, Unstable };
 
+/// "asymptotically stable", "marginally stable" or "unstable", as the reports and bindings print it.
+const char* StabilityName(Stability s);
+
 struct ModalAnalysis {
   std::vector<Mode> modes;  ///< sorted by real part, then imaginary part
   Stability stability;
