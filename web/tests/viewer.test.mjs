@@ -222,18 +222,23 @@ test('timeline: scrubbing moves the ROV to the data', { timeout: 40_000 }, async
     const moved = Math.hypot(poses[1][0] - poses[0][0], poses[1][1] - poses[0][1], poses[1][2] - poses[0][2]);
     assert.ok(moved > 0.01, `the ROV moved only ${moved} m between the two times`);
 
-    // Play from the start at 10x for about half a second: time advances by ~5 s of the 20 s run
-    // (rAF in a busy headless browser can be slow, so only > 0.5 s is asserted), then pauses.
+    // Play from the start at 2x for about a second, then pause: time advances by ~2 s of the 20 s run.
+    // A busy machine renders this page (software WebGL) at a few frames per second, and each frame
+    // moves the replay by at most 0.25 s of wall time times the speed; a click there takes several
+    // frames too (Chromium handles the mouse move, down and up between frames). At 10x a slow run
+    // reached the end before the pause click landed, and that click started it again from 0. At 2x
+    // the end is 40 frames or more away, so only > 0.5 s and < the end are asserted.
     await page.$eval('#timeline', (el) => {
       el.value = '0';
       el.dispatchEvent(new Event('input', { bubbles: true }));
     });
-    await page.selectOption('#speed', '10');
+    await page.selectOption('#speed', '2');
     await page.click('#play');
-    await page.waitForTimeout(500);
+    await page.waitForTimeout(1000);
     await page.click('#play');
     const played = await page.evaluate(() => window.rovbench.time());
-    assert.ok(played > 0.5 && played < result.t[n - 1], `playback reached t = ${played} s after 0.5 s at 10x`);
+    assert.equal(await page.getAttribute('#play', 'aria-label'), 'Play', 'the second click paused');
+    assert.ok(played > 0.5 && played < result.t[n - 1], `playback reached t = ${played} s after 1 s at 2x`);
     await page.waitForTimeout(200);
     assert.equal(await page.evaluate(() => window.rovbench.time()), played, 'pause stops the clock');
 
