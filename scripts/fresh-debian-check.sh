@@ -124,6 +124,9 @@ remove_root=0
 if [[ -z $root_dir ]]; then
   mkdir -p /var/tmp
   root_dir=$(cd "$(mktemp -d /var/tmp/fresh-debian.XXXXXX)" && pwd -P)
+  # mktemp makes it 0700, and it becomes the root's "/": apt's _apt user (and any other) could not
+  # reach a thing.
+  chmod 755 "$root_dir"
   ((keep_root)) || remove_root=1
 else
   if [[ -e $root_dir ]] && [[ -n $(ls -A "$root_dir") ]]; then
@@ -131,6 +134,7 @@ else
   fi
   mkdir -p "$root_dir"
   root_dir=$(cd "$root_dir" && pwd -P)
+  chmod 755 "$root_dir"
 fi
 mkdir -p "$log_dir"
 log_dir=$(cd "$log_dir" && pwd)
@@ -196,7 +200,7 @@ fmt_secs() { printf '%d:%02d' $(($1 / 60)) $(($1 % 60)); }
 run_step() {
   local name=$1 logfile rc=0 start secs
   shift
-  logfile=$(printf '%s/%02d-%s.log' "$log_dir" $((${#step_names[@]} + 1)) "${name// /-}")
+  logfile=$(printf '%s/%02d-%s.log' "$log_dir" $((${#step_names[@]} + 1)) "${name//[^A-Za-z0-9]/-}")
   log "$name ... (log: $logfile)"
   start=$(date +%s)
   "$@" >"$logfile" 2>&1 </dev/null &
@@ -304,7 +308,7 @@ do_git_make() {
   in_root 'DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends git make'
 }
 run_step "ca certificates" do_certificates || fail
-run_step "apt: git make" do_git_make || fail
+run_step "apt-get git make" do_git_make || fail
 
 # --- 4. The clone, from the host's repository mounted read-only (committed objects only), which is
 # unmounted again before anything is built.
