@@ -190,20 +190,32 @@ done
 # Runs a bash command line inside the root, in that environment.
 in_root() { chroot "$root_dir" /usr/bin/env -i "${root_env[@]}" /bin/bash -c "$1"; }
 
-# Steps: each runs in the background, so that `set -e` stays in force inside it (it would not in an
-# `if`/`||` context), with its output in its own log file.
+# Steps: each runs in the background with its output in its own log file, every line prefixed by the
+# time since the step began ([m:ss]), which shows where a long step spent its time. run_step returns
+# 0 and leaves the step's exit status in last_rc: called in an `if`, `||` or `&&` context, it would
+# run the step with `set -e` ignored, so a failing command inside a step would not end it.
 step_names=()
 step_rcs=()
 step_secs=()
 step_logs=()
+last_rc=0
 fmt_secs() { printf '%d:%02d' $(($1 / 60)) $(($1 % 60)); }
+stamp() {
+  local line start now s
+  printf -v start '%(%s)T' -1
+  while IFS= read -r line || [[ -n $line ]]; do
+    printf -v now '%(%s)T' -1
+    s=$((now - start))
+    printf '[%d:%02d] %s\n' $((s / 60)) $((s % 60)) "$line"
+  done
+}
 run_step() {
   local name=$1 logfile rc=0 start secs
   shift
   logfile=$(printf '%s/%02d-%s.log' "$log_dir" $((${#step_names[@]} + 1)) "${name//[^A-Za-z0-9]/-}")
   log "$name ... (log: $logfile)"
   start=$(date +%s)
-  "$@" >"$logfile" 2>&1 </dev/null &
+  { "$@" 2>&1 </dev/null | stamp >"$logfile"; } &
   step_pid=$!
   wait "$step_pid" || rc=$?
   step_pid=""
@@ -213,7 +225,7 @@ run_step() {
   step_secs+=("$secs")
   step_logs+=("$logfile")
   log "$name: exit $rc, $(fmt_secs "$secs")"
-  return "$rc"
+  last_rc=$rc
 }
 
 summary() {
@@ -260,7 +272,8 @@ do_debootstrap() {
   debootstrap --variant=minbase "${keyring[@]}" bookworm "$root_dir" "$mirror"
 }
 log "checking $commit of $repo in $root_dir"
-run_step debootstrap do_debootstrap || fail
+run_step debootstrap do_debootstrap
+((last_rc == 0)) || fail
 
 # --- 2. What a real machine has and a debootstrap root lacks (in this shell: the mounts must be
 # known to the cleanup).
@@ -307,8 +320,10 @@ do_certificates() {
 do_git_make() {
   in_root 'DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends git make'
 }
-run_step "ca certificates" do_certificates || fail
-run_step "apt-get git make" do_git_make || fail
+run_step "ca certificates" do_certificates
+((last_rc == 0)) || fail
+run_step "apt-get git make" do_git_make
+((last_rc == 0)) || fail
 
 # --- 4. The clone, from the host's repository mounted read-only (committed objects only), which is
 # unmounted again before anything is built.
@@ -318,14 +333,13 @@ mount -o remount,bind,ro "$root_dir/mnt/source"
 do_clone() {
   in_root "git clone -q --no-local --no-checkout /mnt/source /root/rovbench && cd /root/rovbench && git checkout -q --detach $commit && git log -1 --format='%H %s'"
 }
-clone_ok=1
-run_step clone do_clone || clone_ok=0
+run_step clone do_clone
 umount "$root_dir/mnt/source"
-((clone_ok)) || fail
+((last_rc == 0)) || fail
 
 # --- 5. The README's two commands, each run whatever the other did.
-run_step "make demo" in_root 'cd /root/rovbench && make demo' || true
-run_step "make test" in_root 'cd /root/rovbench && make test' || true
+run_step "make demo" in_root 'cd /root/rovbench && make demo'
+run_step "make test" in_root 'cd /root/rovbench && make test'
 # CTest's own full log, for the failures `--output-on-failure` shortens.
 cp "$root_dir/root/rovbench/build/release/Testing/Temporary/LastTest.log" "$log_dir/ctest-LastTest.log" 2>/dev/null || true
 
