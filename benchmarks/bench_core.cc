@@ -4,6 +4,7 @@
 
 #include "rovbench/control/factory.h"
 #include "rovbench/sim/closed_loop.h"
+#include "rovbench/sim/plant.h"
 #include "rovbench/sim/simulator.h"
 
 namespace rovbench {
@@ -45,6 +46,23 @@ void BM_RhsWithCurrent(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_RhsWithCurrent);
+
+// The plant's right-hand side as the integrators call it: the held wrench, the Euler check and the
+// dynamics (BM_Rhs plus what the plant adds per evaluation).
+void BM_PlantRhs(benchmark::State& st) {
+  const Environment env;
+  Plant plant(Bench(), env);
+  VecX u = VecX::Zero(6);
+  u(2) = u(3) = 2.0;
+  plant.HoldCommands(u);
+  OdeState x = plant.InitialState(MovingState()), dx(x.size());
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(x.data());
+    plant(x, dx, 1.0);
+    benchmark::DoNotOptimize(dx.data());
+  }
+}
+BENCHMARK(BM_PlantRhs);
 
 Scenario OpenLoop300(SolverKind k) {
   Scenario sc;

@@ -22,6 +22,7 @@ PACKAGES=(
   pybind11-dev python3-dev python3-numpy   # the Python module
   python3-pytest python3-matplotlib python3-scipy   # its tests, the example's plots, MAT checks via scipy.io
   python3-distributed  # Monte Carlo studies on a Dask cluster
+  python3-mypy         # stubgen: the Python package's .pyi stubs
   nodejs               # builds the viewer's page (npm ci, vite build); not needed to run it
   chromium             # the viewer's browser tests (driven by playwright-core)
 )

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 function(rovbench_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE rovbench::io GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE rovbench::rovbench fmt::fmt GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     ROVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -11,16 +11,22 @@ function(rovbench_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+rovbench_test(test_common
+  common/random_test.cc
+  common/angles_test.cc
+)
 rovbench_test(test_model
   model/vehicle_test.cc
   model/dynamics_test.cc
   model/energy_test.cc
   model/reduced_models_test.cc
+  model/reduced_state_test.cc
 )
 rovbench_test(test_sim
   sim/simulator_test.cc
   sim/open_loop_test.cc
   sim/live_test.cc
+  sim/plant_test.cc
 )
 rovbench_test(test_analysis
   analysis/book_linear_test.cc
@@ -28,6 +34,7 @@ rovbench_test(test_analysis
   analysis/properties_test.cc
   analysis/frequency_test.cc
   analysis/interaction_test.cc
+  analysis/linear_prediction_test.cc
 )
 rovbench_test(test_control
   control/allocation_test.cc
@@ -44,27 +51,38 @@ rovbench_test(test_io
   io/vehicle_yaml_test.cc
   io/scenario_yaml_test.cc
   io/results_test.cc
-  io/comparison_report_test.cc
   io/identification_data_test.cc
   io/mat_interchange_test.cc
   io/uncertainty_yaml_test.cc
+  io/drag_table_test.cc
+  io/identification_patch_test.cc
 )
 target_link_libraries(test_io PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO)  # writes book-style MAT files directly
+rovbench_test(test_report
+  report/comparison_report_test.cc
+)
+target_link_libraries(test_report PRIVATE nlohmann_json::nlohmann_json)
 rovbench_test(test_identification
   identification/experiments_test.cc
   identification/free_decay_test.cc
   identification/least_squares_test.cc
   identification/methods_test.cc
+  identification/records_test.cc
+  identification/record_fits_test.cc
 )
 rovbench_test(test_study
   study/uncertainty_test.cc
   study/montecarlo_test.cc
 )
+rovbench_test(test_app
+  app/requests_test.cc
+)
 rovbench_test(test_web
   web/server_test.cc
   web/viewer_data_test.cc
+  web/live_protocol_test.cc
 )
-target_link_libraries(test_web PRIVATE rovbench::web Boost::headers Threads::Threads nlohmann_json::nlohmann_json)
+target_link_libraries(test_web PRIVATE Boost::headers Threads::Threads nlohmann_json::nlohmann_json)
 rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc cli/identify_test.cc cli/web_cli_test.cc cli/montecarlo_cli_test.cc)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
 add_dependencies(test_cli rovbench)
@@ -85,3 +103,15 @@ if(ROVBENCH_BUILD_PYTHON AND NOT ROVBENCH_SANITIZE)
   set_tests_properties(python_tests PROPERTIES TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ROVBENCH_CLI=$<TARGET_FILE:rovbench>;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
 endif()
+
+# cmake --install into a temporary prefix, then examples/cpp built and run against it (and the
+# installed CLI and Python package).
+if(ROVBENCH_BUILD_PYTHON AND ROVBENCH_BUILD_WEB AND NOT ROVBENCH_SANITIZE)
+  add_test(NAME install_tree
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+            /usr/bin/python3)
+  set_tests_properties(install_tree PROPERTIES TIMEOUT 600)
+endif()
+
+# No layer includes a layer above it (docs/architecture.md).
+add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "rovbench/analysis/state_space.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/model/types.h"
 
 namespace rovbench::test {

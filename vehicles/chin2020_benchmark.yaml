@@ -1,5 +1,5 @@
 # The benchmark ROV of Chin & Lau (2020), "Benchmark Models of Control System Design for
-# Remotely Operated Vehicles", as ../shared/spec/MODEL_NOTES.md gives it. SI units throughout.
+# Remotely Operated Vehicles", as docs/model.md gives it. SI units throughout.
 # Body axes: x forward, y starboard, z down (SNAME, Table 1.1). This file loads to exactly the
 # built-in vehicle (`rovbench vehicle show` prints the same numbers); a test checks that.
 name: "chin2020_benchmark"

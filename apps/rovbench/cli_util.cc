@@ -6,12 +6,13 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench::cli {
 
 namespace {
 
+// The one comma splitter of the command line: items with surrounding blanks trimmed.
 std::vector<std::string> Split(const std::string& text) {
   std::vector<std::string> items;
   std::size_t pos = 0;
@@ -81,6 +82,18 @@ Vec12 ParseNamedStates(const std::string& text, const std::string& flag, std::se
   }
   if (named != nullptr) *named = seen;
   return x;
+}
+
+std::vector<std::string> SplitNames(const std::string& text, const std::string& flag) {
+  std::vector<std::string> out = Split(text);
+  for (const std::string& item : out) {
+    if (item.empty()) throw InputError(fmt::format("{}: empty entry in '{}'", flag, text));
+  }
+  return out;
+}
+
+void PrintWarnings(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) fmt::print(stderr, "rovbench: warning: {}\n", w);
 }
 
 }  // namespace rovbench::cli

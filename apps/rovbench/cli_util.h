@@ -21,4 +21,11 @@ VecX ParseVector(const std::string& text, const std::string& flag, int n, const 
 Vec12 ParseNamedStates(const std::string& text, const std::string& flag,
                        std::set<std::string>* named = nullptr);
 
+/// "pid-p,mpc" -> {"pid-p", "mpc"} (blanks around each trimmed); InputError "FLAG: empty entry in
+/// '...'" for an empty one.
+std::vector<std::string> SplitNames(const std::string& text, const std::string& flag);
+
+/// Each warning on stderr as "rovbench: warning: ...".
+void PrintWarnings(const std::vector<std::string>& warnings);
+
 }  // namespace rovbench::cli

@@ -1,13 +1,12 @@
-// The flags `rovbench control` and `rovbench compare` share, and the closed-loop set-up they build
-// from them and an optional scenario file: flags given on the command line override the file.
+// The flags `rovbench control`, `compare` and `live` share, turned into the app layer's
+// ClosedLoopRequest (rovbench/app/requests.h): flags given on the command line override the file.
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
 
-#include "rovbench/io/scenario_yaml.h"
-#include "rovbench/model/dynamics.h"
+#include "rovbench/app/requests.h"
 
 namespace rovbench::cli {
 
@@ -22,20 +21,15 @@ struct ClosedLoopFlags {
 
 void AddClosedLoopFlags(CLI::App* cmd, ClosedLoopFlags* f);
 
-/// Everything a run needs. Held by pointer: the allocator and controllers keep pointers to `model`.
-struct ClosedLoopSetup {
-  std::string vehicle_source;  ///< the file, or "built-in vehicle"
-  Model model;
-  ControlScenario file;        ///< the scenario with the flags applied
-  std::string task;            ///< a one-line description of the reference, for titles
-};
+/// How the command line names a request's fields in messages.
+const ArgNames& CliNames();
 
 /// InputError naming the flag or the file's line for bad input.
 std::unique_ptr<ClosedLoopSetup> BuildClosedLoopSetup(const ClosedLoopFlags& f);
 
-/// The spec for a name on the command line: a label from the scenario's `controllers:` list if it
-/// has one of that name, else a controller type with `preset` (may be "").
-ControllerSpec ResolveController(const ControlScenario& file, const std::string& name, const std::string& preset);
+/// rovbench::ResolveController with the flags' names.
+ControllerSpec ResolveController(const ControlScenario& file, const std::string& name,
+                                 const std::string& preset);
 
 /// "FILE" must end in `ext` (e.g. ".csv"); InputError naming the flag otherwise.
 void RequireExtension(const std::string& file, const std::string& ext, const std::string& flag);

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <memory>
 #include <optional>
 #include <set>
@@ -15,16 +14,16 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "rovbench/analysis/linear_prediction.h"
 #include "rovbench/analysis/linearize.h"
 #include "rovbench/analysis/report.h"
-#include "rovbench/analysis/time_response.h"
-#include "rovbench/io/analysis_plots.h"
-#include "rovbench/io/analysis_report.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/io/atomic_file.h"
 #include "rovbench/io/mat_interchange.h"
-#include "rovbench/io/plot.h"
 #include "rovbench/io/vehicle_yaml.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/report/analysis_plots.h"
+#include "rovbench/report/analysis_report.h"
+#include "rovbench/report/plot.h"
 #include "rovbench/sim/simulator.h"
 
 namespace rovbench::cli {
@@ -44,14 +43,6 @@ VecX ParseCommands(const std::string& text, int n, const char* flag) {
   if (text.empty()) return VecX::Zero(n);
   return ParseVector(text, flag, n, "one command per thruster");
 }
-
-// What the linear model predicts for the full state, for the step-response plot.
-struct Prediction {
-  StateSpace ss;
-  std::vector<int> full_index;  // full-state row of each linear state
-  bool deviation = false;       // true: linear states are deviations from x0 (exact linearisation)
-  VecX x_lin0, affine, u0;      // initial linear state, constant term, input of the operating point
-};
 
 std::string Describe(const AnalyzeFlags& f, const Vehicle& v) {
   if (f.method == "book") {
@@ -101,7 +92,7 @@ int Run(const AnalyzeFlags& f) {
     throw InputError(fmt::format("--plots: '{}' is not a directory", f.plots));
   }
 
-  Prediction pred;
+  LinearPrediction pred;
   if (f.method == "book") {
     if (f.model != "full") {
       throw InputError(
@@ -109,61 +100,31 @@ int Run(const AnalyzeFlags& f) {
                       "Eq. 1.98 or 1.103; use --method exact for the {} model",
                       f.model, f.model));
     }
-    for (const std::string& name : named) {
-      if (name != "u" && name != "v" && name != "w" && name != "r" && name != "psi") {
-        throw InputError(fmt::format(
-            "--operating-point: the book's frozen model takes u, v, w, r and psi, not '{}'", name));
-      }
-    }
+    RequireBookOperatingPointStates(named, "--operating-point");
     if (!f.inputs.empty())
       throw InputError("--inputs: the book's frozen model does not depend on the inputs; use --step-inputs");
     const BookPlane plane = f.plane == "horizontal" ? BookPlane::Horizontal : BookPlane::Vertical;
-    if (f.plane == "vertical" && (named.count("v") || named.count("r"))) {
+    // Only a plane named with --plane is held to its own velocities; the default (vertical) has always
+    // accepted v and r, and a command that works must keep working.
+    if (!f.plane.empty() && !StatesOutsideBookPlane(plane, named).empty()) {
       throw InputError(
-          "--operating-point: the vertical-plane model (Eq. 1.98) has no v or r; use --plane horizontal");
+          plane == BookPlane::Vertical
+              ? "--operating-point: the vertical-plane model (Eq. 1.98) has no v or r; use --plane "
+                "horizontal"
+              : "--operating-point: the horizontal-plane model (Eq. 1.103) has no w; use --plane "
+                "vertical");
     }
-    if (f.plane == "horizontal" && named.count("w")) {
-      throw InputError(
-          "--operating-point: the horizontal-plane model (Eq. 1.103) has no w; use --plane vertical");
-    }
-    const BookOperatingPoint op{x0(6), x0(7), x0(8), x0(11), x0(5)};
-    if (f.book_states == 6) {
-      pred.ss = BookVelocityModel(model, plane, op);
-      for (int i = 0; i < 6; ++i) pred.full_index.push_back(6 + i);
-      pred.x_lin0 = x0.tail<6>();
-    } else {
-      pred.ss = BookPlaneModel(model, plane, op);
-      for (int i = 0; i < 6; ++i) pred.full_index.push_back(6 + i);
-      for (int i = 0; i < 6; ++i) pred.full_index.push_back(i);
-      pred.x_lin0.resize(12);
-      pred.x_lin0 << x0.tail<6>(), x0.head<6>();
-    }
-    pred.affine = VecX::Zero(pred.ss.state_count());
-    pred.u0 = VecX::Zero(n);
+    pred = BookLinearPrediction(model, plane, f.book_states, x0);
   } else {
     if (!f.plane.empty())
       throw InputError("--plane: applies to --method book only (the exact model has every plane)");
     if (f.model == "full") {
-      pred.ss = LinearizeFull(model, x0, u0);
-      for (int i = 0; i < 12; ++i) pred.full_index.push_back(i);
-      pred.affine = StateDerivative<double>(model, x0, Vec6(model.thrust_map * u0), Vec3::Zero());
+      pred = ExactLinearPrediction(model, x0, u0);
     } else {
       const ReducedModel rm = MakeReducedModel(model, ParsePlane(f.model));
-      for (const std::string& name : named) {
-        if (std::find(rm.state_names.begin(), rm.state_names.end(), name) == rm.state_names.end()) {
-          throw InputError(fmt::format("--operating-point: '{}' is not a state of the {} model ({})", name,
-                                       rm.name, fmt::join(rm.state_names, ", ")));
-        }
-      }
-      const VecX xr = RestrictState(rm, x0);
-      pred.ss = LinearizeReduced(rm, xr, u0);
-      for (int d : rm.dofs) pred.full_index.push_back(d);
-      for (int d : rm.dofs) pred.full_index.push_back(6 + d);
-      pred.affine = ReducedDerivative(rm, xr, VecX(rm.thrust_map * u0));
+      RequireReducedStates(rm, named, "--operating-point");
+      pred = ExactLinearPrediction(rm, x0, u0);
     }
-    pred.deviation = true;
-    pred.x_lin0 = VecX::Zero(pred.ss.state_count());
-    pred.u0 = u0;
   }
 
   LinearAnalysis a = AnalyzeLinearModel(pred.ss, Describe(f, vehicle), options);
@@ -197,13 +158,7 @@ int Run(const AnalyzeFlags& f) {
       sc.initial_state = x0;
       sc.inputs = InputSchedule::Constant(step);
       const SimulationResult nl = Simulate(model, sc);
-      const MatX lin = LinearStateResponse(pred.ss, pred.x_lin0, pred.deviation ? VecX(step - pred.u0) : step,
-                                           pred.affine, nl.t);
-      MatX full = MatX::Constant(12, nl.t.size(), std::numeric_limits<double>::quiet_NaN());
-      for (std::size_t i = 0; i < pred.full_index.size(); ++i) {
-        full.row(pred.full_index[i]) = lin.row(static_cast<Eigen::Index>(i));
-        if (pred.deviation) full.row(pred.full_index[i]).array() += x0(pred.full_index[i]);
-      }
+      const MatX full = PredictFullState(pred, step, nl.t);
       PlotLinearVsNonlinear(
           nl, full, dir + "/step_response.png",
           fmt::format("{}: step to [{}] V, linear (dashed) and nonlinear (solid)", vehicle.name,

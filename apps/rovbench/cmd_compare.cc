@@ -8,13 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "cli_util.h"
 #include "closed_loop_setup.h"
 #include "commands.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
 #include "rovbench/io/atomic_file.h"
-#include "rovbench/io/comparison_report.h"
-#include "rovbench/io/plot.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/report/comparison_report.h"
+#include "rovbench/report/plot.h"
 
 namespace rovbench::cli {
 
@@ -26,21 +27,6 @@ struct CompareFlags {
   bool quiet = false;
 };
 
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t comma = text.find(',', start);
-    const std::string item =
-        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (item.empty()) throw InputError(fmt::format("--controllers: empty entry in '{}'", text));
-    out.push_back(item);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
 int Run(const CompareFlags& f) {
   const ComparisonFormat format = ParseComparisonFormat(f.format);
   if (!f.plot.empty()) RequireExtension(f.plot, ".png", "--plot");
@@ -51,7 +37,7 @@ int Run(const CompareFlags& f) {
   // The controllers: --controllers, else the scenario's list, else every type with its defaults.
   std::vector<ControllerSpec> specs;
   if (!f.controllers.empty()) {
-    for (const std::string& name : SplitList(f.controllers))
+    for (const std::string& name : SplitNames(f.controllers, "--controllers"))
       specs.push_back(ResolveController(file, name, ""));
   } else if (!file.controllers.empty()) {
     specs = file.controllers;

@@ -11,12 +11,12 @@
 #include "cli_util.h"
 #include "closed_loop_setup.h"
 #include "commands.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
-#include "rovbench/control/metrics.h"
-#include "rovbench/io/plot.h"
 #include "rovbench/io/results.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/report/plot.h"
 #include "rovbench/sim/closed_loop.h"
+#include "rovbench/sim/metrics.h"
 
 namespace rovbench::cli {
 

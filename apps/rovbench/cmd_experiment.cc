@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -14,10 +13,12 @@
 #include "cli_util.h"
 #include "closed_loop_setup.h"
 #include "commands.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/identification/experiments.h"
+#include "rovbench/identification/record_fits.h"
+#include "rovbench/identification/records.h"
 #include "rovbench/io/identification_data.h"
 #include "rovbench/io/vehicle_yaml.h"
-#include "rovbench/model/errors.h"
 
 namespace rovbench::cli {
 
@@ -69,67 +70,6 @@ SensorSuite Sensors(const ExperimentFlags& f) {
   SensorSuite s = f.noise == "book" ? NoisyBookSensors() : BookSensors();
   for (SensorChannel& c : s.channels) c.noise_std *= f.noise_scale;
   return s;
-}
-
-// The steady speed the vehicle's own diagonal damping gives under a constant force or moment:
-// D_L s + D_Q |s| s = F, for the summary to set the record against.
-double SteadySpeed(const Vehicle& v, int dof, double force) {
-  const double a = v.quadratic_damping(dof, dof), b = v.linear_damping(dof, dof);
-  const double f = std::abs(force);
-  double s = 0.0;
-  if (a > 0.0) {
-    s = 2.0 * f / (b + std::sqrt(b * b + 4.0 * a * f));  // the positive root, without cancellation
-  } else if (b > 0.0) {
-    s = f / b;
-  } else {
-    return std::numeric_limits<double>::infinity();
-  }
-  return std::copysign(s, force);
-}
-
-// yaw-steady's runs in one record, one after another: each run's time is offset so that it starts
-// kRunGap_s after the previous run's last sample. The gap is what marks a new run: `rovbench identify`
-// splits a record where a time step exceeds 1.5 sample periods (docs/file-formats.md), and the data
-// format needs no extra column (its units have none for a run number).
-constexpr double kRunGap_s = 1.0;
-
-IdentificationData Concatenate(const std::vector<Experiment>& runs, const std::string& source) {
-  IdentificationData d;
-  d.source = source;
-  const IdentificationData& first = runs.front().data;
-  d.channels = first.channels;
-  d.units = first.units;
-  Eigen::Index n = 0;
-  for (const Experiment& e : runs) n += e.data.samples();
-  d.t.resize(n);
-  d.commands.resize(first.thruster_count(), n);
-  d.values.resize(first.channel_count(), n);
-  Eigen::Index at = 0;
-  double offset = 0.0;
-  for (const Experiment& e : runs) {
-    const Eigen::Index k = e.data.samples();
-    d.t.segment(at, k) = e.data.t.array() + offset;
-    d.commands.middleCols(at, k) = e.data.commands;
-    d.values.middleCols(at, k) = e.data.values;
-    offset = d.t(at + k - 1) + kRunGap_s;
-    at += k;
-  }
-  return d;
-}
-
-// The mean of the last second of a channel (the whole run if shorter).
-double TailMean(const IdentificationData& d, const std::string& channel) {
-  const VecX x = d.Channel(channel);
-  const double t_end = d.t(d.samples() - 1);
-  double sum = 0.0;
-  int count = 0;
-  for (Eigen::Index k = 0; k < x.size(); ++k) {
-    if (d.t(k) >= t_end - 1.0 + 1e-9) {
-      sum += x(k);
-      ++count;
-    }
-  }
-  return sum / count;
 }
 
 // --pattern, or empty for the experiment's default (CommandPattern).
@@ -186,7 +126,7 @@ int Run(const std::string& kind, const ExperimentFlags& f) {
     for (std::size_t i = 0; i < runs.size(); ++i) {
       const double v = o.commands_V[i];
       summary.push_back(fmt::format("{:>10g} {:>10.4f} {:>16.5f} {:>16.5f}", v, v * per_volt,
-                                    TailMean(runs[i].data, "r"), SteadySpeed(vehicle, 5, v * per_volt)));
+                                    TailMean(runs[i].data, "r", 1.0), SteadySpeed(vehicle, 5, v * per_volt)));
     }
   } else if (kind == "yaw-sine") {
     RequireFinite(f.amplitude, "--amplitude");
@@ -240,7 +180,12 @@ int Run(const std::string& kind, const ExperimentFlags& f) {
                                   rotation ? "rad" : "m", e.truth.t(last)));
   }
 
-  const IdentificationData data = runs.size() == 1 ? runs.front().data : Concatenate(runs, "yaw_constant");
+  // yaw-steady's runs go in one record, each after a gap that `rovbench identify` splits it at
+  // (ConcatenateRuns, SplitRuns): the data format has no run column.
+  std::vector<IdentificationData> records;
+  for (const Experiment& e : runs) records.push_back(e.data);
+  const IdentificationData data =
+      runs.size() == 1 ? runs.front().data : ConcatenateRuns(records, "yaw_constant");
   WriteIdentificationCsv(data, f.out);
   if (!f.quiet) {
     fmt::print("experiment   {} on {} ({})\n", runs.size() == 1 ? runs.front().name : "yaw_constant",

@@ -4,14 +4,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <memory>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <system_error>
@@ -20,15 +17,19 @@
 
 #include "closed_loop_setup.h"
 #include "commands.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/identification/experiments.h"
 #include "rovbench/identification/free_decay.h"
 #include "rovbench/identification/methods.h"
+#include "rovbench/identification/record_fits.h"
+#include "rovbench/identification/records.h"
 #include "rovbench/io/atomic_file.h"
+#include "rovbench/io/drag_table.h"
 #include "rovbench/io/identification_data.h"
-#include "rovbench/io/identification_plots.h"
+#include "rovbench/io/identification_patch.h"
 #include "rovbench/io/vehicle_yaml.h"
 #include "rovbench/model/dynamics.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/report/identification_plots.h"
 
 namespace rovbench::cli {
 
@@ -91,67 +92,6 @@ auto OnData(const std::string& data, Fn&& fn) -> decltype(fn()) {
   }
 }
 
-// ---- Records and runs -----------------------------------------------------------------------------
-
-// A record holds one run or several one after another (docs/file-formats.md): a time step longer
-// than 1.5 sample periods (the median step) starts a new run. Within a run the steps must be equal
-// (to 1e-6 of the period): the simulations that draw the fits step at the sample period.
-struct Run {
-  Eigen::Index begin = 0, end = 0;  // [begin, end)
-  Eigen::Index size() const { return end - begin; }
-};
-
-struct Runs {
-  double period = 0.0;
-  std::vector<Run> runs;
-};
-
-Runs SplitRuns(const IdentificationData& d) {
-  const Eigen::Index n = d.samples();
-  if (n < 3) throw InputError(fmt::format("{}: {} samples; at least 3 are needed", d.source, n));
-  std::vector<double> steps(static_cast<std::size_t>(n - 1));
-  for (Eigen::Index k = 1; k < n; ++k) steps[static_cast<std::size_t>(k - 1)] = d.t(k) - d.t(k - 1);
-  std::vector<double> sorted = steps;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
-                   sorted.end());
-  Runs r;
-  r.period = sorted[sorted.size() / 2];
-  Eigen::Index begin = 0;
-  for (Eigen::Index k = 1; k < n; ++k) {
-    const double h = steps[static_cast<std::size_t>(k - 1)];
-    if (h > 1.5 * r.period) {
-      r.runs.push_back({begin, k});
-      begin = k;
-    } else if (std::abs(h - r.period) > 1e-6 * r.period) {
-      throw InputError(fmt::format(
-          "{}: the time step at t = {} s is {} s, the record's sample period {} s: samples must be evenly "
-          "spaced (a step over 1.5 periods starts a new run)",
-          d.source, d.t(k), h, r.period));
-    }
-  }
-  r.runs.push_back({begin, n});
-  return r;
-}
-
-// The body force or moment of the recorded commands along `dof`: tau = T f_T u (the commands as
-// applied, so saturation is already in them).
-VecX Wrench(const Model& model, const IdentificationData& d, int dof) {
-  return (model.thrust_map.row(dof) * d.commands).transpose();
-}
-
-// An angle channel made continuous again (the IMU reports psi in (-pi, pi]).
-VecX Unwrap(const VecX& a) {
-  VecX out = a;
-  double shift = 0.0;
-  for (Eigen::Index k = 1; k < a.size(); ++k) {
-    const double jump = a(k) - a(k - 1);
-    if (jump > std::numbers::pi) shift -= 2.0 * std::numbers::pi;
-    if (jump < -std::numbers::pi) shift += 2.0 * std::numbers::pi;
-    out(k) = a(k) + shift;
-  }
-  return out;
-}
-
 VecX Linspace(double lo, double hi, int n) { return VecX::LinSpaced(n, lo, hi); }
 
 std::string Num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "-"; }
@@ -163,12 +103,12 @@ Outcome Heave(const IdentifyFlags& f, const Vehicle& vehicle, const Model& model
   ro.thruster_count = vehicle.thruster_count();
   ro.required_columns = {"w_m_s", "az_m_s2"};
   const IdentificationData d = ReadIdentificationCsv(f.data, ro);
-  const Runs runs = SplitRuns(d);
+  const RecordRuns runs = SplitRuns(d);
   if (runs.runs.size() != 1) {
     throw InputError(
         fmt::format("{}: {} runs (time gaps); the heave test is one run", f.data, runs.runs.size()));
   }
-  const VecX w = d.Channel("w"), w_dot = d.Channel("az"), Z = Wrench(model, d, 2);
+  const VecX w = d.Channel("w"), w_dot = d.Channel("az"), Z = RecordedWrench(model, d, 2);
   HeaveOptions ho;
   ho.mass = vehicle.mass_kg;
   ho.quadratic = f.quadratic;
@@ -238,34 +178,6 @@ Outcome Heave(const IdentifyFlags& f, const Vehicle& vehicle, const Model& model
 
 // ---- Yaw -----------------------------------------------------------------------------------------
 
-// r from the heading model r_dot = (N - N_rr |r| r - N_r r) / N_rdot by RK4 at the sample period,
-// the moment linear between samples, restarted from the measured r at the start of every run.
-VecX SimulateYaw(const HeadingModel& m, const VecX& r, const VecX& moment, const Runs& runs) {
-  VecX out(r.size());
-  const double h = runs.period;
-  for (const Run& run : runs.runs) {
-    double x = r(run.begin);
-    out(run.begin) = x;
-    for (Eigen::Index k = run.begin + 1; k < run.end; ++k) {
-      const double n0 = moment(k - 1), n1 = moment(k), nm = 0.5 * (n0 + n1);
-      const double k1 = m.Acceleration(x, n0);
-      const double k2 = m.Acceleration(x + 0.5 * h * k1, nm);
-      const double k3 = m.Acceleration(x + 0.5 * h * k2, nm);
-      const double k4 = m.Acceleration(x + h * k3, n1);
-      x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-      out(k) = x;
-    }
-  }
-  return out;
-}
-
-bool ConstantCommands(const IdentificationData& d, const Run& run) {
-  for (Eigen::Index k = run.begin + 1; k < run.end; ++k) {
-    if (d.commands.col(k) != d.commands.col(run.begin)) return false;
-  }
-  return true;
-}
-
 Outcome Yaw(const IdentifyFlags& f, const Vehicle& vehicle, const Model& model) {
   if (f.method != "auto" && f.method != "steady" && f.method != "full") {
     throw InputError(fmt::format("--method: '{}' is not auto, steady or full", f.method));
@@ -279,16 +191,14 @@ Outcome Yaw(const IdentifyFlags& f, const Vehicle& vehicle, const Model& model) 
   ro.required_columns = {"r_rad_s"};
   if (f.method == "full") ro.required_columns.push_back("rdot_rad_s2");
   const IdentificationData d = ReadIdentificationCsv(f.data, ro);
-  const Runs runs = SplitRuns(d);
-  const VecX r = d.Channel("r"), N = Wrench(model, d, 5);
+  const RecordRuns runs = SplitRuns(d);
+  const VecX r = d.Channel("r"), N = RecordedWrench(model, d, 5);
   const double A66 = vehicle.added_mass(5, 5), Iz = vehicle.inertia_kg_m2(2, 2);
   const double DQ = vehicle.quadratic_damping(5, 5), DL = vehicle.linear_damping(5, 5);
 
   bool steady = f.method == "steady";
   if (f.method == "auto") {
-    steady = runs.runs.size() >= 3 && std::all_of(runs.runs.begin(), runs.runs.end(), [&](const Run& run) {
-               return ConstantCommands(d, run) && d.t(run.end - 1) - d.t(run.begin) > f.steady_window;
-             });
+    steady = IsSteadyRateRecord(d, runs, f.steady_window);
     if (!steady && !d.HasChannel("rdot")) {
       throw InputError(fmt::format(
           "{}:1: missing column rdot_rad_s2: the record is not three or more runs of constant commands "
@@ -298,38 +208,31 @@ Outcome Yaw(const IdentifyFlags& f, const Vehicle& vehicle, const Model& model) 
   }
   Outcome o;
   if (steady) {
-    // One point per run: the mean rate over the run's last --steady-window seconds and its moment.
-    VecX rate(static_cast<Eigen::Index>(runs.runs.size())), moment(rate.size());
-    std::vector<std::string> lines;
+    // The library says the same of a run that is not steady; these words name the flags to change.
     for (std::size_t i = 0; i < runs.runs.size(); ++i) {
-      const Run& run = runs.runs[i];
-      if (!ConstantCommands(d, run)) {
+      const RecordRun& run = runs.runs[i];
+      if (!HasConstantCommands(d, run)) {
         throw InputError(
             fmt::format("{}: run {} (t = {} .. {} s): the commands change within the run; the "
                         "steady-state fit needs constant commands (or use --method full)",
                         f.data, i + 1, d.t(run.begin), d.t(run.end - 1)));
       }
-      const double t_end = d.t(run.end - 1);
-      if (t_end - d.t(run.begin) <= f.steady_window) {
+      if (RunDuration(d.t, run) <= f.steady_window) {
         throw InputError(fmt::format("{}: run {} lasts {} s, not longer than --steady-window {} s", f.data,
-                                     i + 1, t_end - d.t(run.begin), f.steady_window));
+                                     i + 1, RunDuration(d.t, run), f.steady_window));
       }
-      double sum = 0.0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      int count = 0;
-      for (Eigen::Index k = run.begin; k < run.end; ++k) {
-        if (d.t(k) < t_end - f.steady_window + 1e-9 * std::abs(t_end)) continue;
-        sum += r(k);
-        lo = std::min(lo, r(k));
-        hi = std::max(hi, r(k));
-        ++count;
-      }
+    }
+    const std::vector<SteadyRatePoint> points = SteadyRatePoints(d, runs, r, N, f.steady_window);
+    VecX rate(static_cast<Eigen::Index>(points.size())), moment(rate.size());
+    std::vector<std::string> lines;
+    for (std::size_t i = 0; i < points.size(); ++i) {
       const auto j = static_cast<Eigen::Index>(i);
-      rate(j) = sum / count;
-      moment(j) = N(run.begin);
+      rate(j) = points[i].rate;
+      moment(j) = points[i].moment;
       lines.push_back(
           fmt::format("  run {:>2}: N {:>9.5f} N m, steady r {:>9.6f} rad/s (range {:.2g} over the "
                       "last {:g} s)",
-                      i + 1, moment(j), rate(j), hi - lo, f.steady_window));
+                      i + 1, moment(j), rate(j), points[i].rate_range, f.steady_window));
     }
     const DragFit fit = OnData(f.data, [&] { return FitYawSteadyState(rate, moment); });
     o.heading = fmt::format(
@@ -387,7 +290,7 @@ Outcome Yaw(const IdentifyFlags& f, const Vehicle& vehicle, const Model& model) 
   o.patch.linear_damping[5] = m.linear;
   o.plot.x = d.t;
   o.plot.measured = r;
-  o.plot.predicted = SimulateYaw(m, r, N, runs);
+  o.plot.predicted = SimulateHeadingRuns(m, r, N, runs);
   o.plot.x_label = "time [s]";
   o.plot.y_label = "yaw rate r [rad/s]";
   o.plot.measured_label = "measured r (IMU)";
@@ -398,77 +301,6 @@ Outcome Yaw(const IdentifyFlags& f, const Vehicle& vehicle, const Model& model) 
 }
 
 // ---- Drag tables ---------------------------------------------------------------------------------
-
-struct DragTable {
-  VecX speed, force;
-  bool rotation = false;
-};
-
-// `speed_m_s,force_N` or `speed_rad_s,moment_N_m`, then one row per point; '#' lines and blank
-// lines are skipped (docs/file-formats.md).
-DragTable ReadDragTable(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read the drag table", path));
-  auto trim = [](std::string s) {
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
-    std::size_t i = 0;
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    return s.substr(i);
-  };
-  auto cells = [&](const std::string& line) {
-    std::vector<std::string> out;
-    std::size_t start = 0;
-    for (;;) {
-      const std::size_t comma = line.find(',', start);
-      out.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-      if (comma == std::string::npos) return out;
-      start = comma + 1;
-    }
-  };
-  DragTable t;
-  std::vector<double> speed, force;
-  std::string line;
-  int line_no = 0;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string text = trim(line);
-    if (text.empty() || text[0] == '#') continue;
-    const std::vector<std::string> c = cells(text);
-    if (!header) {
-      if (c.size() == 2 && c[0] == "speed_m_s" && c[1] == "force_N") {
-        t.rotation = false;
-      } else if (c.size() == 2 && c[0] == "speed_rad_s" && c[1] == "moment_N_m") {
-        t.rotation = true;
-      } else {
-        throw InputError(
-            fmt::format("{}:{}: expected the header speed_m_s,force_N or speed_rad_s,moment_N_m, "
-                        "found '{}'",
-                        path, line_no, text));
-      }
-      header = true;
-      continue;
-    }
-    if (c.size() != 2) {
-      throw InputError(fmt::format("{}:{}: {} cells, expected 2 (speed, force)", path, line_no, c.size()));
-    }
-    for (int j = 0; j < 2; ++j) {
-      double v = 0.0;
-      const std::string& s = c[static_cast<std::size_t>(j)];
-      const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-      if (s.empty() || ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v)) {
-        throw InputError(
-            fmt::format("{}:{}: column {}: '{}' is not a finite number", path, line_no, j + 1, s));
-      }
-      (j == 0 ? speed : force).push_back(v);
-    }
-  }
-  if (!header) throw InputError(fmt::format("{}: empty, expected the header speed_m_s,force_N", path));
-  if (speed.empty()) throw InputError(fmt::format("{}:{}: no rows after the header", path, line_no));
-  t.speed = Eigen::Map<const VecX>(speed.data(), static_cast<Eigen::Index>(speed.size()));
-  t.force = Eigen::Map<const VecX>(force.data(), static_cast<Eigen::Index>(force.size()));
-  return t;
-}
 
 Outcome Drag(const IdentifyFlags& f, const Vehicle& vehicle) {
   if (f.drag_model != "quadratic-linear" && f.drag_model != "quadratic") {
@@ -536,7 +368,7 @@ Outcome FreeDecayFit(const IdentifyFlags& f, const Vehicle& vehicle) {
   ro.thruster_count = vehicle.thruster_count();
   ro.required_columns = {column};
   const IdentificationData d = ReadIdentificationCsv(f.data, ro);
-  const Runs runs = SplitRuns(d);
+  const RecordRuns runs = SplitRuns(d);
   if (runs.runs.size() != 1) {
     throw InputError(
         fmt::format("{}: {} runs (time gaps); a free decay is one run", f.data, runs.runs.size()));
@@ -545,16 +377,11 @@ Outcome FreeDecayFit(const IdentifyFlags& f, const Vehicle& vehicle) {
     throw InputError(fmt::format("{}: the commands are not zero: a free decay has no thrust", f.data));
   }
   VecX x = d.Channel(channel);
-  if (dof == 5) x = Unwrap(x);
+  if (dof == 5) x = UnwrapAngle(x);
 
   FreeDecayRig rig;
   rig.inertia = RigidBodyMass(vehicle)(dof, dof);
-  // Roll and pitch have their own spring, the hydrostatic restoring moment (z_g W - z_b B) per rad
-  // for small angles; translations and yaw have none unless the rig adds one.
-  double default_k = 0.0;
-  if (dof == 3 || dof == 4)
-    default_k = vehicle.r_g_m(2) * vehicle.weight_N - vehicle.r_b_m(2) * vehicle.buoyancy_N;
-  rig.stiffness = f.stiffness ? *f.stiffness : std::max(0.0, default_k);
+  rig.stiffness = f.stiffness ? *f.stiffness : RestoringStiffness(vehicle, dof);
   if (!std::isfinite(rig.stiffness) || rig.stiffness < 0.0) {
     throw InputError(fmt::format("--stiffness: must be a finite number >= 0, got {}", rig.stiffness));
   }
@@ -613,33 +440,6 @@ void RequireWritableDirectory(const std::string& file, const std::string& flag) 
   }
 }
 
-// `target` as the patch file at `patch_file` should name it: relative to the patch's directory.
-std::string RelativeTo(const std::string& target, const std::string& patch_file) {
-  const fs::path t = fs::absolute(target).lexically_normal();
-  const fs::path dir = fs::absolute(patch_file).parent_path().lexically_normal();
-  const fs::path rel = t.lexically_relative(dir);
-  return rel.empty() ? t.string() : rel.string();
-}
-
-// The patch to write: the new entries over --vehicle. A plain vehicle file becomes the base; a
-// patch given as --vehicle is extended (its base kept, its entries merged), so that identifying heave
-// and then yaw gives one patch with both and never a chain of patches.
-VehiclePatch MergedPatch(const IdentifyFlags& f, const VehiclePatch& entries) {
-  VehiclePatch p;
-  if (!f.vehicle.empty()) {
-    if (const std::optional<VehiclePatch> given = ReadVehiclePatch(f.vehicle)) {
-      p = *given;
-      p.base = p.base_path.empty() ? "built-in" : RelativeTo(p.base_path, f.out);
-    } else {
-      p.base = RelativeTo(f.vehicle, f.out);
-    }
-  }
-  for (const auto& [dof, v] : entries.added_mass) p.added_mass[dof] = v;
-  for (const auto& [dof, v] : entries.linear_damping) p.linear_damping[dof] = v;
-  for (const auto& [dof, v] : entries.quadratic_damping) p.quadratic_damping[dof] = v;
-  return p;
-}
-
 void PrintTable(const std::string& kind, const IdentifyFlags& f, const std::string& vehicle_label,
                 const Outcome& o) {
   fmt::print("identify {}: {}\n", kind, f.data);
@@ -692,18 +492,14 @@ int RunIdentify(const std::string& kind, const IdentifyFlags& f) {
       throw RunError(fmt::format("{}: the fit gave {} = {}", f.data, r.name, r.estimate));
   }
 
-  // A damping estimate below zero (a true value of 0 seen through noise or a small model error) is
-  // not a vehicle: the patch holds 0 there, and says so.
   for (auto [map, key] : {std::pair{&o.patch.linear_damping, "linear_damping_si"},
                           std::pair{&o.patch.quadratic_damping, "quadratic_damping_si"}}) {
-    for (auto& [dof, value] : *map) {
-      if (value >= 0.0) continue;
+    for (const ClampedDamping& c : ClampNegativeDamping(map)) {
       const std::string why =
           fmt::format("{}.{}: the estimate {:.6g} is negative (a damping that adds energy); the patch sets 0",
-                      key, kDofNames[dof], value);
+                      key, kDofNames[c.dof], c.estimate);
       o.notes.push_back("warning: " + why);
       o.comment += (o.comment.empty() ? "" : "\n") + why + ".";
-      value = 0.0;
     }
   }
 
@@ -711,7 +507,7 @@ int RunIdentify(const std::string& kind, const IdentifyFlags& f) {
   // the second removes the first: a run leaves both files or neither.
   std::string patch_text;
   if (!f.out.empty()) {
-    const VehiclePatch patch = MergedPatch(f, o.patch);
+    const VehiclePatch patch = ExtendVehiclePatch(f.vehicle, f.out, o.patch);
     try {
       ApplyVehiclePatch(vehicle, patch, f.out);
     } catch (const InputError& e) {

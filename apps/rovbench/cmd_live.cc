@@ -8,16 +8,17 @@
 #include <cstdio>
 #include <memory>
 #include <mutex>
-#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "cli_util.h"
 #include "closed_loop_setup.h"
 #include "commands.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
-#include "rovbench/model/errors.h"
 #include "rovbench/sim/live.h"
+#include "rovbench/web/live_protocol.h"
 #include "rovbench/web/server.h"
 #include "rovbench/web/viewer_data.h"
 #include "web_util.h"
@@ -40,48 +41,6 @@ constexpr double kBroadcastPeriodS = 1.0 / 30.0;
 // Falling further behind than this (a slow controller at a high rate) re-anchors the clock instead
 // of racing to catch up.
 constexpr double kMaxLagS = 0.5;
-
-void AppendArray(fmt::memory_buffer& out, const char* key, const auto& v) {
-  fmt::format_to(std::back_inserter(out), ",\"{}\":[", key);
-  for (Eigen::Index i = 0; i < v.size(); ++i)
-    fmt::format_to(std::back_inserter(out), "{}{:.9g}", i ? "," : "", v(i));
-  out.push_back(']');
-}
-
-std::string StateJson(const LiveSimulation& sim) {
-  fmt::memory_buffer out;
-  fmt::format_to(std::back_inserter(out), "{{\"type\":\"state\",\"t\":{:.9g}", sim.time());
-  AppendArray(out, "eta", sim.state().head<6>());
-  AppendArray(out, "nu", sim.state().tail<6>());
-  AppendArray(out, "u", sim.command());
-  AppendArray(out, "thrust", sim.thrust());
-  if (const auto sp = sim.setpoint()) {
-    AppendArray(out, "setpoint", *sp);
-  } else {
-    fmt::format_to(std::back_inserter(out), ",\"setpoint\":null");
-  }
-  AppendArray(out, "axes", sim.axes());
-  out.push_back('}');
-  return fmt::to_string(out);
-}
-
-std::string ErrorJson(const std::string& message) {
-  return nlohmann::json{{"type", "error"}, {"message", message}}.dump();
-}
-
-VecX NumberArray(const nlohmann::json& msg, const char* key, Eigen::Index n) {
-  const auto it = msg.find(key);
-  if (it == msg.end() || !it->is_array() || static_cast<Eigen::Index>(it->size()) != n) {
-    throw InputError(fmt::format("'{}' must be an array of {} numbers", key, n));
-  }
-  VecX v(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const nlohmann::json& e = (*it)[static_cast<std::size_t>(i)];
-    if (!e.is_number()) throw InputError(fmt::format("'{}' entry {} is not a number", key, i + 1));
-    v(i) = e.get<double>();
-  }
-  return v;
-}
 
 // Everything the server thread and the simulation thread share, behind one mutex.
 struct Shared {
@@ -121,7 +80,6 @@ int Run(const LiveFlags& f) {
 
   Shared shared;
   shared.sim = std::make_unique<LiveSimulation>(model, std::move(controller), opts);
-  const bool manual = shared.sim->manual();
 
   web::Server server(web::ServerOptions{.port = f.port, .web_dir = WebDir()});
   const std::string title = fmt::format("live: {}, {}", model.vehicle.name, label);
@@ -132,43 +90,22 @@ int Run(const LiveFlags& f) {
   server.AddRoute("/api/vehicle", [vehicle_json] {
     return web::HttpResponse{200, "application/json", vehicle_json};
   });
+  const web::LiveSession session{label, f.rate, sc.control_period_s, model.vehicle.thruster_count()};
   const auto hello = [&] {
     std::lock_guard lock(shared.mutex);
-    nlohmann::json h = {{"type", "hello"},
-                        {"mode", manual ? "manual" : "controller"},
-                        {"controller", manual ? nlohmann::json(nullptr) : nlohmann::json(label)},
-                        {"rate", f.rate},
-                        {"control_period_s", sc.control_period_s},
-                        {"thrusters", model.vehicle.thruster_count()},
-                        {"setpoint", nullptr}};
-    if (const auto sp = shared.sim->setpoint())
-      h["setpoint"] = std::vector<double>(sp->data(), sp->data() + 6);
-    return h.dump();
+    return web::LiveHelloJson(*shared.sim, session);
   };
   const auto on_message = [&](const std::string& text) -> std::optional<std::string> {
-    const nlohmann::json msg = nlohmann::json::parse(text, nullptr, false);
-    if (msg.is_discarded() || !msg.is_object() || !msg.contains("type") || !msg["type"].is_string()) {
-      return ErrorJson("a message must be a JSON object with a \"type\"");
-    }
-    const std::string type = msg["type"].get<std::string>();
-    std::lock_guard lock(shared.mutex);
     try {
-      if (type == "axes") {
-        shared.sim->SetAxes(NumberArray(msg, "axes", 6));
-      } else if (type == "thrusters") {
-        shared.sim->SetThrusters(NumberArray(msg, "volts", model.vehicle.thruster_count()));
-      } else if (type == "setpoint") {
-        shared.sim->SetSetpoint(NumberArray(msg, "eta", 6));
-      } else if (type == "reset") {
-        shared.sim->Reset();
+      const web::LiveMessage msg = web::ParseLiveMessage(text, model.vehicle.thruster_count());
+      std::lock_guard lock(shared.mutex);
+      web::ApplyLiveMessage(msg, *shared.sim);
+      if (msg.type == web::LiveMessageType::kReset) {
         shared.failed = false;
         shared.reanchor = true;
-      } else {
-        return ErrorJson(
-            fmt::format("unknown message type '{}' (expected axes, thrusters, setpoint or reset)", type));
       }
     } catch (const InputError& e) {
-      return ErrorJson(fmt::format("{} message: {}", type, e.what()));
+      return web::LiveErrorJson(e.what());
     }
     return std::nullopt;
   };
@@ -207,12 +144,12 @@ int Run(const LiveFlags& f) {
             const std::string why =
                 fmt::format("the simulation stopped: {}; send reset to start again", e.what());
             fmt::print(stderr, "rovbench: {}\n", why);
-            server.Broadcast(ErrorJson(why));
+            server.Broadcast(web::LiveErrorJson(why));
           }
           if (stop_at_duration && shared.sim->time() >= sc.duration_s) server.Interrupt();
         }
         if (std::chrono::duration<double>(now - last_broadcast).count() >= kBroadcastPeriodS) {
-          state = StateJson(*shared.sim);
+          state = web::LiveStateJson(*shared.sim);
           last_broadcast = now;
         }
       }

@@ -15,12 +15,13 @@
 #include <thread>
 #include <vector>
 
+#include "cli_util.h"
 #include "closed_loop_setup.h"
 #include "commands.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
-#include "rovbench/io/montecarlo_report.h"
 #include "rovbench/io/uncertainty_yaml.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/report/montecarlo_report.h"
 #include "rovbench/study/montecarlo.h"
 
 namespace rovbench::cli {
@@ -45,21 +46,6 @@ std::uint64_t ParseSeed(const std::string& text) {
     throw InputError(fmt::format("--seed: '{}' is not an integer from 0 to 18446744073709551615", text));
   }
   return v;
-}
-
-std::vector<std::string> SplitList(const std::string& text, const std::string& flag) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = text.find(',', start);
-    const std::string item =
-        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (item.empty()) throw InputError(fmt::format("{}: empty entry in '{}'", flag, text));
-    out.push_back(item);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
 }
 
 // `[#####.....] 512/1000 samples, 12.3 s, eta 11.0 s` on one terminal line, redrawn at most ten
@@ -125,7 +111,7 @@ int Run(const MonteCarloFlags& f) {
   // The controllers: --controllers, else the scenario's list, else the tuned PID-P.
   o.controllers.clear();
   if (!f.controllers.empty()) {
-    for (const std::string& name : SplitList(f.controllers, "--controllers")) {
+    for (const std::string& name : SplitNames(f.controllers, "--controllers")) {
       try {
         o.controllers.push_back(ResolveController(file, name, ""));
       } catch (const InputError& e) {

@@ -12,12 +12,12 @@
 #include <vector>
 
 #include "cli_util.h"
+#include "closed_loop_setup.h"
 #include "commands.h"
-#include "rovbench/io/plot.h"
+#include "rovbench/app/requests.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/io/results.h"
-#include "rovbench/io/scenario_yaml.h"
-#include "rovbench/io/vehicle_yaml.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/report/plot.h"
 #include "rovbench/sim/simulator.h"
 
 namespace rovbench::cli {
@@ -35,35 +35,30 @@ VecX ToVec(const std::vector<double>& v) {
 }
 
 int Run(const SimulateFlags& f) {
-  const Vehicle vehicle = f.vehicle.empty() ? BenchmarkVehicle() : LoadVehicle(f.vehicle);
-  const Model model = MakeModel(vehicle, f.vehicle.empty() ? "built-in vehicle" : f.vehicle);
-  const int n = vehicle.thruster_count();
-
-  Scenario sc = f.scenario.empty() ? Scenario{} : LoadScenario(f.scenario, n);
-  if (!f.voltages.empty()) {
-    const std::vector<double> v = ParseNumbers(f.voltages, "--voltages");
-    if (static_cast<int>(v.size()) != n) {
-      throw InputError(fmt::format("--voltages: {} values given, the vehicle '{}' has {} thrusters", v.size(),
-                                   vehicle.name, n));
-    }
-    sc.inputs = InputSchedule::Constant(ToVec(v));
-  }
-  if (sc.inputs.times_s.empty()) sc.inputs = InputSchedule::Constant(VecX::Zero(n));
+  SimulateRequest req;
+  req.vehicle.file = f.vehicle;
+  req.scenario_file = f.scenario;
+  if (!f.voltages.empty()) req.voltages = ToVec(ParseNumbers(f.voltages, "--voltages"));
   if (!f.initial.empty()) {
     const std::vector<double> x0 = ParseNumbers(f.initial, "--initial");
     if (x0.size() != 12) {
       throw InputError(
           fmt::format("--initial: expected 12 values x,y,z,phi,theta,psi,u,v,w,p,q,r, got {}", x0.size()));
     }
-    sc.initial_state = ToVec(x0);
+    req.initial_state = ToVec(x0);
   }
-  if (f.duration) sc.duration_s = *f.duration;
-  if (f.sample_time) sc.sample_time_s = *f.sample_time;
-  if (!f.solver.empty()) sc.solver.kind = f.solver == "rk4" ? SolverKind::Rk4 : SolverKind::Dopri5;
-  if (f.rtol) sc.solver.rtol = *f.rtol;
-  if (f.atol) sc.solver.atol = *f.atol;
-  if (f.step) sc.solver.rk4_step_s = *f.step;
-  ValidateScenario(sc, n, "command line");
+  req.duration_s = f.duration;
+  req.sample_time_s = f.sample_time;
+  if (!f.solver.empty()) req.solver = ParseSolverKind(f.solver, "--solver");
+  req.rtol = f.rtol;
+  req.atol = f.atol;
+  req.rk4_step_s = f.step;
+  const SimulateSetup setup = BuildSimulation(req, ArgNames{CliNames().name, "command line"});
+  PrintWarnings(setup.warnings);
+  const Model& model = setup.model;
+  const Vehicle& vehicle = model.vehicle;
+  const Scenario& sc = setup.scenario;
+  const int n = vehicle.thruster_count();
 
   // Check the output names before spending time on the run.
   if (!f.out.empty()) {

@@ -8,10 +8,10 @@
 #include <string>
 
 #include "commands.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/io/atomic_file.h"
 #include "rovbench/io/mat_interchange.h"
 #include "rovbench/io/vehicle_yaml.h"
-#include "rovbench/model/errors.h"
 
 namespace rovbench::cli {
 

@@ -9,9 +9,9 @@
 #include <string>
 
 #include "commands.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/io/scenario_yaml.h"
 #include "rovbench/io/vehicle_yaml.h"
-#include "rovbench/model/errors.h"
 #include "rovbench/web/server.h"
 #include "rovbench/web/viewer_data.h"
 #include "web_util.h"

@@ -10,12 +10,13 @@
 #include <vector>
 
 #include "commands.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
+#include "rovbench/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"rovbench: benchmark simulator and control-design workbench for ROVs (Chin & Lau 2020)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "rovbench 0.1.0");
+  app.set_version_flag("--version", "rovbench " ROVBENCH_VERSION);
   // Each Add* registers its subcommand; the returned action runs after a successful parse.
   const auto sim_action = rovbench::cli::AddSimulate(app);
   const auto veh_action = rovbench::cli::AddVehicle(app);
@@ -74,6 +75,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const rovbench::RunError& e) {
     fmt::print(stderr, "rovbench: run failed: {}\n", e.what());
+    return 1;
+  } catch (const rovbench::IoError& e) {
+    fmt::print(stderr, "rovbench: error: {}\n", e.what());
     return 1;
   } catch (const std::exception& e) {
     fmt::print(stderr, "rovbench: run failed: {}\n", e.what());

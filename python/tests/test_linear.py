@@ -16,13 +16,13 @@ def test_book_model_reproduces_eq_4_2():
     A, B = ss.A, ss.B
     assert A.shape == (6, 6) and B.shape == (6, 6) and ss.C.shape == (6, 6) and ss.D.shape == (6, 6)
     assert ss.states == ["u", "v", "w", "p", "q", "r"] and ss.inputs == ["u1", "u2", "u3", "u4", "u5", "u6"]
-    # Eq. 4.2 as MODEL_NOTES erratum 5 lists it, printed to 4 decimals: half a unit of the last digit.
+    # Eq. 4.2 as docs/model.md erratum 5 lists it, printed to 4 decimals: half a unit of the last digit.
     tol = 5e-5
     np.testing.assert_allclose(np.diag(A), [-0.0338, -0.0256, -0.0282, 0, 0, 0], atol=tol)
     for (i, j), value in {(1, 5): -0.1054, (2, 4): 0.0783, (2, 6): -0.0007, (3, 5): 0.0005, (4, 2): -1.8933,
                           (5, 1): 0.5887, (5, 3): -0.0056, (6, 1): -0.0008, (6, 2): 0.0136}.items():
         assert A[i - 1, j - 1] == pytest.approx(value, abs=tol), (i, j)
-    assert B[3, 0] == pytest.approx(0.0206, abs=tol)  # printed 0.0207 in the book (MODEL_NOTES)
+    assert B[3, 0] == pytest.approx(0.0206, abs=tol)  # printed 0.0207 in the book (docs/model.md)
     poles = ss.poles()
     expected = [-0.0282, -0.0169 - 0.2486j, -0.0169 + 0.2486j, -0.0128 - 0.3848j, -0.0128 + 0.3848j, 0]
     np.testing.assert_allclose(poles, expected, atol=tol)

@@ -26,7 +26,7 @@ def test_sect_2_7_run_matches_the_cli(cli, tmp_path):
     np.testing.assert_array_equal(r["t"], t)
     np.testing.assert_array_equal(r["states"], states)
     np.testing.assert_array_equal(r["commands"], commands)
-    # And it is the book's run: heave settles at 4 N = 5.682 w + 273.8 w^2, w = 0.1109 m/s (MODEL_NOTES).
+    # And it is the book's run: heave settles at 4 N = 5.682 w + 273.8 w^2, w = 0.1109 m/s (docs/model.md).
     assert r["states"][-1, 8] == pytest.approx(0.1109, abs=5e-5)
 
 
@@ -54,7 +54,8 @@ def test_schedule_and_scenario_file(repo):
 
 
 def test_bad_input_names_the_argument():
-    with pytest.raises(rb.InputError, match=r"simulate: voltages \(one per thruster\): expected 6 values, got 3"):
+    with pytest.raises(rb.InputError,
+                       match=r"^simulate: voltages: 3 values given, the vehicle 'chin2020_benchmark' has 6 thrusters$"):
         rb.simulate(voltages=[1, 2, 3])
     with pytest.raises(rb.InputError, match=r"solver 'euler'"):
         rb.simulate(solver="euler")

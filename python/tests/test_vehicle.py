@@ -24,7 +24,7 @@ def test_module_and_exceptions():
 
 def test_benchmark_numbers_and_shapes():
     v = rb.Vehicle.benchmark()
-    # MODEL_NOTES.md / Table 3.11, exactly (the C++ vehicle holds these decimals).
+    # docs/model.md / Table 3.11, exactly (the C++ vehicle holds these decimals).
     assert v.mass_kg == 75.0 and v.weight_N == 735.75 and v.buoyancy_N == 735.75
     assert v.thruster_count == 6
     assert v.inertia_kg_m2.shape == (3, 3) and v.inertia_kg_m2[1, 2] == 0.01

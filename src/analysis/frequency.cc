@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <unsupported/Eigen/AutoDiff>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 
@@ -89,7 +89,8 @@ StateSpace BookPlaneModel(const Model& model, BookPlane plane, const BookOperati
   ss.A.bottomLeftCorner(6, 6) = KinematicsMatrix<double>(eta_o);  // Eq. 1.100; J* = 0
   ss.B = MatX::Zero(12, n);
   ss.B.topRows(6) = vel.B;
-  ss.states = {"u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi"};
+  ss.states.assign(kVelocityNames, kVelocityNames + 6);  // nu first here (Eq. 1.98), then eta
+  ss.states.insert(ss.states.end(), kPoseNames, kPoseNames + 6);
   ss.inputs = vel.inputs;
   FillIdentityOutputs(&ss);
   return ss;

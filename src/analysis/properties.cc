@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 // SLICOT and LAPACK are Fortran 77: every argument by reference, matrices column-major (Eigen's
 // default, so MatX::data() can be passed with its row count as leading dimension), and gfortran

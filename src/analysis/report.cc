@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 #include <cmath>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 

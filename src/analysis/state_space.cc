@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 

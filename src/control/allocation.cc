@@ -10,7 +10,8 @@
 #include <limits>
 #include <vector>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
+#include "rovbench/common/linalg.h"
 
 namespace rovbench {
 
@@ -43,26 +44,6 @@ constexpr double kMultiplierTolerance = 1e-10;
 // A QP iterate this close to a limit (relative to the command range) is taken as saturated there
 // by the polish; its least-squares solve and KKT check then confirm or reject that guess.
 constexpr double kActiveSetTolerance = 1e-9;
-
-// Moore-Penrose pseudoinverse by SVD. Singular values below MATLAB's pinv tolerance
-// max(rows, cols) * eps * sigma_max are treated as zero: they come from exactly dependent columns
-// (duplicated or coplanar thrusters) whose rounding would otherwise blow up into huge commands.
-// A is zero-padded to a square [A 0; 0 0], whose pseudoinverse is [A^+ 0; 0 0], so that JacobiSVD
-// needs no QR preconditioner (GCC 12 reports a false -Wmaybe-uninitialized inside Eigen 3.4's).
-MatX PseudoInverse(const MatX& a) {
-  const Eigen::Index rows = a.rows(), cols = a.cols(), k = std::max(rows, cols);
-  MatX square = MatX::Zero(k, k);
-  square.topLeftCorner(rows, cols) = a;
-  const Eigen::JacobiSVD<MatX, Eigen::NoQRPreconditioner> svd(square,
-                                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const VecX& s = svd.singularValues();
-  const double tol = k == 0 ? 0.0 : static_cast<double>(k) * std::numeric_limits<double>::epsilon() * s(0);
-  VecX s_inv = VecX::Zero(k);
-  for (Eigen::Index i = 0; i < k; ++i) {
-    if (s(i) > tol) s_inv(i) = 1.0 / s(i);
-  }
-  return svd.matrixV().topRows(cols) * s_inv.asDiagonal() * svd.matrixU().topRows(rows).transpose();
-}
 
 VecX CheckedWeights(const VecX& weights, int n) {
   if (weights.size() == 0) return VecX::Ones(n);

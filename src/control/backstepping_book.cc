@@ -6,8 +6,8 @@
 #include <limits>
 
 #include "kinematics.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/control/allocation.h"
-#include "rovbench/model/errors.h"
 
 namespace rovbench {
 

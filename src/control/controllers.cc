@@ -8,17 +8,12 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include "kinematics.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/common/angles.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 
 namespace {
-
-double WrapAngle(double a) {
-  // Errors are almost always inside (-pi, pi] already: std::remainder costs ~20 ns, the test ~1.
-  if (a > -std::numbers::pi && a <= std::numbers::pi) return a;
-  return std::remainder(a, 2.0 * std::numbers::pi);  // [-pi, pi]
-}
 
 using control_detail::KinematicsInverse;
 

@@ -5,11 +5,11 @@
 #include <cmath>
 #include <utility>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/control/backstepping_book.h"
 #include "rovbench/control/controllers.h"
 #include "rovbench/control/fuzzy.h"
 #include "rovbench/control/mpc_controllers.h"
-#include "rovbench/model/errors.h"
 
 namespace rovbench {
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <mutex>
@@ -13,8 +14,8 @@
 #include <utility>
 
 #include "kinematics.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/control/allocation.h"
-#include "rovbench/model/errors.h"
 
 #ifndef ROVBENCH_FUZZY_DIR
 // The build defines it as "${PROJECT_SOURCE_DIR}/data/fuzzy"; this fallback serves builds without CMake
@@ -25,8 +26,6 @@
 namespace rovbench {
 
 namespace {
-
-constexpr const char* kDofNames[6] = {"surge", "sway", "heave", "roll", "pitch", "yaw"};
 
 // fuzzylite appends "{at file::function() [line:N]}" locations, one line each, to its messages: keep
 // the first line, which is the reason.
@@ -142,6 +141,14 @@ void CheckScale(const Vec6& v, const char* name, int i, bool zero_ok) {
 std::string DefaultFuzzyDir() {
   const char* env = std::getenv("ROVBENCH_FUZZY_DIR");
   if (env != nullptr && *env != '\0') return env;
+  // An installed program (PREFIX/bin) reads PREFIX/share/rovbench/fuzzy; the build tree's, the
+  // source tree's data/fuzzy. (The installed Python package sets ROVBENCH_FUZZY_DIR to its copy.)
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share/rovbench/fuzzy";
+    if (std::filesystem::exists(installed / "surge.fll", ec)) return installed.string();
+  }
   return ROVBENCH_FUZZY_DIR;
 }
 

@@ -3,12 +3,28 @@
 #include <fmt/format.h>
 #include <libalglib/optimization.h>
 
-#include <Eigen/LU>
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
+#include <vector>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
+
+// SLICOT is Fortran 77: every argument by reference, matrices column-major (Eigen's default, so
+// MatX::data() can be passed with its row count as leading dimension), and gfortran appends one hidden
+// length (size_t) per CHARACTER argument after the visible ones (as in src/analysis/properties.cc).
+extern "C" {
+void sb02od_(const char* dico, const char* jobb, const char* fact, const char* uplo, const char* jobl,
+             const char* sort, const int* n, const int* m, const int* p, double* a, const int* lda, double* b,
+             const int* ldb, double* q, const int* ldq, double* r, const int* ldr, const double* l,
+             const int* ldl, double* rcond, double* x, const int* ldx, double* alfar, double* alfai,
+             double* beta, double* s, const int* lds, double* t, const int* ldt, double* u, const int* ldu,
+             const double* tol, int* iwork, double* dwork, const int* ldwork, int* bwork, int* info,
+             std::size_t dico_len, std::size_t jobb_len, std::size_t fact_len, std::size_t uplo_len,
+             std::size_t jobl_len, std::size_t sort_len);
+}
 
 namespace rovbench {
 
@@ -26,28 +42,85 @@ const char* MpcSolverName(MpcSolver s) {
   return "?";
 }
 
-MatX SolveDare(const MatX& A, const MatX& B, const MatX& Q, const MatX& R) {
-  // Structure-preserving doubling: A_k+1 = A_k W^-1 A_k, G_k+1 = G_k + A_k W^-1 G_k A_k',
-  // H_k+1 = H_k + A_k' H_k W^-1 A_k with W = I + G_k H_k; H_k -> P quadratically, so ~20 iterations
-  // replace the thousands the plain Riccati recursion needs on the slow (integrating) modes here.
-  const Eigen::Index n = A.rows();
-  MatX Ak = A, Gk = B * R.llt().solve(B.transpose()), Hk = Q;
-  const MatX I = MatX::Identity(n, n);
-  for (int it = 0; it < 100; ++it) {
-    const Eigen::PartialPivLU<MatX> W(I + Gk * Hk);
-    const MatX WA = W.solve(Ak);
-    const MatX WG = W.solve(Gk);
-    const MatX H_next = Hk + Ak.transpose() * Hk * WA;
-    const MatX G_next = Gk + Ak * WG * Ak.transpose();
-    Ak = Ak * WA;
-    const double change = (H_next - Hk).norm();
-    Hk = 0.5 * (H_next + H_next.transpose());
-    Gk = 0.5 * (G_next + G_next.transpose());
-    if (!Hk.allFinite()) break;
-    if (change <= 1e-12 * std::max(1.0, Hk.norm())) return Hk;
+namespace {
+
+// Why SB02OD gave no solution, by its INFO (SLICOT's documentation of the routine).
+const char* Sb02odReason(int info) {
+  switch (info) {
+    case 1:
+      return "the extended matrix pencil is singular, possibly by rounding";
+    case 2:
+      return "the QZ algorithm failed";
+    case 3:
+      return "reordering the generalised eigenvalues failed";
+    case 4:
+      return "after reordering, rounding moved eigenvalues across the unit circle";
+    case 5:
+      return "the stable deflating subspace does not have dimension nx: no stabilising solution "
+             "(is (A, B) stabilisable, and has (A, Q) no unobservable mode on the unit circle?)";
+    case 6:
+      return "the subspace basis U1 is singular (RCOND < eps): no stabilising solution "
+             "(is (A, B) stabilisable, and has (A, Q) no unobservable mode on the unit circle?)";
+    default:
+      return "an argument was rejected";
   }
-  throw RunError(
-      "MPC: the Riccati equation did not converge (is (A, B) stabilisable and (A, Q) detectable?)");
+}
+
+}  // namespace
+
+DareSolution SolveDare(const MatX& A, const MatX& B, const MatX& Q, const MatX& R) {
+  const Eigen::Index nx = A.rows(), nu = B.cols();
+  if (nx < 1 || A.cols() != nx || B.rows() != nx || nu < 1 || Q.rows() != nx || Q.cols() != nx ||
+      R.rows() != nu || R.cols() != nu) {
+    throw InputError(
+        fmt::format("SolveDare: A must be n x n, B n x m, Q n x n and R m x m (got A {}x{}, "
+                    "B {}x{}, Q {}x{}, R {}x{})",
+                    A.rows(), A.cols(), B.rows(), B.cols(), Q.rows(), Q.cols(), R.rows(), R.cols()));
+  }
+  const int n = static_cast<int>(nx), m = static_cast<int>(nu), p = 0, one = 1;
+  const int nn = 2 * n, nnm = 2 * n + m;
+  // The inputs whitened, u = L^-T w with R = L L': B L^-T and I give the same P (the equation sees B
+  // only through B (R + B'PB)^-1 B'). SB02OD scales Q and R by one common factor, so a problem whose
+  // inputs are in tiny units (R ~ 1e11, B ~ 1e5: the decentralised MPC's scaled loops) would keep its
+  // imbalance, and the symplectic pencil's eigenvalues near the unit circle could land on the wrong
+  // side (INFO = 5 on the perron-frobenius preset's yaw loop without it).
+  const Eigen::LLT<MatX> r_llt(R);
+  if (r_llt.info() != Eigen::Success) throw InputError("SolveDare: R must be symmetric positive definite");
+  MatX b = r_llt.matrixU().solve<Eigen::OnTheRight>(B);  // B L^-T = B U^-1 with U = L'
+  // Copies: SB02OD scales Q and R in place (and restores them), and the arguments are const here.
+  MatX a = A, q = Q, r = MatX::Identity(nu, nu), x(nx, nx), s(nnm, nnm), t(nnm, nn), u(nn, nn);
+  const double l = 0.0, tol = 0.0;  // L = 0 (JOBL = 'Z'); TOL <= 0: SLICOT's default, eps
+  std::vector<double> alfar(nn), alfai(nn), beta(nn);
+  std::vector<int> iwork(static_cast<std::size_t>(std::max({1, m, nn})));
+  std::vector<int> bwork(static_cast<std::size_t>(nn));  // LOGICAL: gfortran's default kind is 4 bytes
+  // The documented minimum, and room for LAPACK's blocked QZ (SLICOT 5.0's SB02OD has no LDWORK = -1
+  // query); the matrices are tiny, so the extra space costs nothing.
+  const int ldwork = std::max({7 * (nn + 1) + 16, 16 * n, nnm, 3 * m}) + 64 * nnm;
+  std::vector<double> dwork(static_cast<std::size_t>(ldwork));
+  double rcond = 0.0;
+  int info = 0;
+  // DICO 'D' discrete, JOBB 'B' (B and R given), FACT 'N' (Q and R themselves), UPLO 'U', JOBL 'Z',
+  // SORT 'S' (stable eigenvalues first: the stabilising solution).
+  sb02od_("D", "B", "N", "U", "Z", "S", &n, &m, &p, a.data(), &n, b.data(), &n, q.data(), &n, r.data(), &m,
+          &l, &one, &rcond, x.data(), &n, alfar.data(), alfai.data(), beta.data(), s.data(), &nnm, t.data(),
+          &nnm, u.data(), &nn, &tol, iwork.data(), dwork.data(), &ldwork, bwork.data(), &info, 1, 1, 1, 1, 1,
+          1);
+  if (info != 0) {
+    throw RunError(
+        fmt::format("MPC: the Riccati equation has no solution: SLICOT SB02OD failed (INFO = {}: {})", info,
+                    Sb02odReason(info)));
+  }
+  DareSolution out;
+  out.P = 0.5 * (x + x.transpose());  // X = U2 U1^-1 is symmetric in exact arithmetic only
+  out.rcond = rcond;
+  const MatX PA = out.P * A, PB = out.P * B;
+  const MatX gain = (R + B.transpose() * PB).ldlt().solve(PB.transpose() * A);  // (R + B'PB)^-1 B'PA
+  const MatX residual = A.transpose() * PA - A.transpose() * PB * gain + Q - out.P;
+  out.residual = residual.norm() / std::max(1.0, out.P.norm());
+  if (!out.P.allFinite() || !std::isfinite(out.residual)) {
+    throw RunError("MPC: the Riccati equation has no solution: SLICOT SB02OD returned a non-finite P");
+  }
+  return out;
 }
 
 struct LinearMpc::Alglib {
@@ -94,7 +167,12 @@ LinearMpc::LinearMpc(const MpcProblem& problem, MpcSolver solver) : p_(problem),
   if (p_.du_max.size() > 0) {
     Require(p_.du_max.size() == nu && (p_.du_max.array() > 0.0).all(), "du_max needs nu positive entries");
   }
-  if (p_.P.size() == 0) p_.P = SolveDare(p_.A, p_.B, p_.Q, p_.R);
+  if (p_.P.size() == 0) {
+    dare_ = SolveDare(p_.A, p_.B, p_.Q, p_.R);
+    p_.P = dare_.P;
+  } else {
+    dare_.residual = dare_.rcond = std::numeric_limits<double>::quiet_NaN();
+  }
   Require(p_.P.rows() == nx && p_.P.cols() == nx && p_.P.allFinite(), "P must be nx x nx and finite");
   if (solver_ == MpcSolver::Auto) solver_ = p_.du_max.size() > 0 ? MpcSolver::Bleic : MpcSolver::QuickQp;
   Require(!(solver_ == MpcSolver::QuickQp && p_.du_max.size() > 0),
@@ -149,8 +227,16 @@ LinearMpc::LinearMpc(const MpcProblem& problem, MpcSolver solver) : p_(problem),
     lo_.segment(k * nu, nu) = p_.u_min;
     hi_.segment(k * nu, nu) = p_.u_max;
   }
-  warm_ = VecX::Zero(nU).cwiseMax(lo_).cwiseMin(hi_);
+  Reset();
+}
 
+void LinearMpc::Reset() {
+  const Eigen::Index nu = p_.B.cols(), nU = nu * nc_;
+  warm_ = VecX::Zero(nU).cwiseMax(lo_).cwiseMin(hi_);
+  // A new ALGLIB state rather than the old one reused: BLEIC keeps its inner optimiser between calls
+  // and restarts it instead of building it, so the first solve after a reset would rely on that
+  // restart being exact to match the first solve of a new LinearMpc (it was, in the tests: the
+  // warm start above is what differed).
   qp_ = std::make_unique<Alglib>();
   Alglib& q = *qp_;
   alglib::minqpcreate(nU, q.state);

@@ -13,15 +13,14 @@
 #include "kinematics.h"
 #include "rovbench/analysis/frequency.h"
 #include "rovbench/analysis/linearize.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
+#include "rovbench/common/linalg.h"
 
 namespace rovbench {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-MatX PseudoInverse(const MatX& m) { return m.completeOrthogonalDecomposition().pseudoInverse(); }
 
 StateSpace Continuous(const MatX& A, const MatX& B) {
   StateSpace ss;
@@ -79,17 +78,18 @@ void Record(MpcStats* s, const MpcSolution& sol, double seconds) {
 
 }  // namespace
 
-std::string MpcDiagnostics(const MpcStats& s) {
+std::string MpcDiagnostics(const MpcStats& s, const MpcDesign& d) {
   std::string out = fmt::format("MPC: {} solves ({} unconstrained), {} failures, longest {:.0f} us", s.solves,
                                 s.unconstrained, s.failures, s.max_solve_s * 1e6);
   if (s.failures > 0) out += fmt::format(" (last: {}; the fallback command was applied)", s.last_failure);
+  out += fmt::format("; terminal cost: DARE residual {:.1e}, RCOND {:.1e}", d.dare_residual, d.dare_rcond);
   return out;
 }
 
-std::string MpcController::Diagnostics() const { return MpcDiagnostics(stats_); }
+std::string MpcController::Diagnostics() const { return MpcDiagnostics(stats_, design_); }
 std::string DecentralisedMpcController::Diagnostics() const {
-  return MpcDiagnostics(stats_) + fmt::format(" over 6 loops; {} scaling at {:g} rad/s",
-                                              ScalingName(scaling_.method), scaling_.w_rad_s);
+  return MpcDiagnostics(stats_, design_) + fmt::format(" over 6 loops; {} scaling at {:g} rad/s",
+                                                       ScalingName(scaling_.method), scaling_.w_rad_s);
 }
 
 Vec12 MpcErrorState(const Vec12& x, const Vec6& eta_d) {
@@ -134,6 +134,8 @@ MpcController::MpcController(const Model& model, const MpcGains& gains) : model_
   p.u_max = model.vehicle.command_max_V;
   if (gains.du_max_V > 0.0) p.du_max = VecX::Constant(n, gains.du_max_V);
   mpc_ = std::make_unique<LinearMpc>(p, gains.solver);
+  design_.dare_residual = mpc_->terminal_dare().residual;
+  design_.dare_rcond = mpc_->terminal_dare().rcond;
   Reset();
 }
 
@@ -159,6 +161,8 @@ void MpcController::Reset() {
   lo_ = model_->vehicle.command_min_V;
   hi_ = model_->vehicle.command_max_V;
   mpc_->SetInputBounds(lo_, hi_);
+  mpc_->Reset();  // after the bounds: its first warm start lies inside them
+  x_prev_.setZero();
   d_.setZero();
   tau_ = model_->thrust_map * u_;
   next_t_ = 0.0;
@@ -288,6 +292,9 @@ DecentralisedMpcController::DecentralisedMpcController(const Model& model, const
     p.u_max = loop->hi;
     if (gains.du_max_V > 0.0) p.du_max = VecX::Constant(1, gains.du_max_V / K.col(i).cwiseAbs().maxCoeff());
     loop->mpc = std::make_unique<LinearMpc>(p, gains.solver);
+    design_.dare_residual = std::max(design_.dare_residual, loop->mpc->terminal_dare().residual);
+    design_.dare_rcond = i == 0 ? loop->mpc->terminal_dare().rcond
+                                : std::min(design_.dare_rcond, loop->mpc->terminal_dare().rcond);
     loops_.push_back(std::move(loop));
   }
   Reset();
@@ -302,6 +309,7 @@ void DecentralisedMpcController::Reset() {
     l->plan.resize(0);
     l->d = 0.0;
     l->x_prev.setZero();
+    l->mpc->Reset();  // its bounds never change, so a reset warm start is the constructor's
   }
   tau_ = model_->thrust_map * u_;
   next_t_ = 0.0;

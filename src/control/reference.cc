@@ -6,7 +6,8 @@
 #include <limits>
 #include <numbers>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/angles.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 
@@ -63,7 +64,7 @@ ReferenceTrajectory ReferenceTrajectory::Waypoints(const Vec6& start, const std:
     s.delta = w.pose - s.from;
     // Angles the short way round: the end pose is from + wrapped delta, which PoseError treats
     // as the waypoint itself.
-    for (int k = 3; k < 6; ++k) s.delta(k) = std::remainder(s.delta(k), 2.0 * std::numbers::pi);
+    for (int k = 3; k < 6; ++k) s.delta(k) = WrapAngle(s.delta(k));
     s.hold_s = w.hold_s;
     const double lt = s.delta.head<3>().norm(), lr = s.delta.tail<3>().norm();
     if (lt > 0.0 || lr > 0.0) {

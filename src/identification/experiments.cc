@@ -9,7 +9,8 @@
 #include <initializer_list>
 #include <numbers>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/angles.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 
@@ -125,14 +126,6 @@ namespace {
 SensorChannel Ch(const char* name, const char* unit, const char* sensor, Quantity q, double std_dev = 0.0,
                  double bias = 0.0, bool wrap = false) {
   return SensorChannel{name, unit, sensor, q, std_dev, bias, wrap};
-}
-
-// (-pi, pi]
-double WrapAngle(double a) {
-  constexpr double kPi = std::numbers::pi;
-  double w = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
-  if (w <= -kPi) w += 2.0 * kPi;
-  return w;
 }
 
 }  // namespace
@@ -295,8 +288,6 @@ SolverOptions IdentificationSolver() {
 }
 
 namespace {
-
-constexpr const char* kDofNames[6] = {"surge", "sway", "heave", "roll", "pitch", "yaw"};
 
 // True when `u` produces (to 1e-9 of the wanted component) no wrench in the rows `zero_rows`.
 bool ProducesOnly(const Model& model, const VecX& u, int dof, std::initializer_list<int> zero_rows) {

@@ -8,7 +8,7 @@
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <vector>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 namespace {

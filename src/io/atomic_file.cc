@@ -12,7 +12,7 @@
 
 #include <fmt/format.h>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 
@@ -20,6 +20,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A path that cannot name an output file is the user's mistake (exit 2); a write the system refuses
+// (permission, a full disk, a read-only file system) is a failure of the run (exit 1).
 [[noreturn]] void ThrowCannotWrite(const std::string& path, const std::string& reason) {
   throw InputError(fmt::format("{}: cannot write: {}", path, reason));
 }
@@ -56,7 +58,7 @@ void WriteFileAtomically(const std::string& path,
   // process when they cannot open their output (PLplot) never meet that case.
   const std::string tmp = TempPathFor(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0) ThrowCannotWrite(path, std::strerror(errno));
+  if (fd < 0) ThrowIoError("cannot write", path, errno);
   ::close(fd);
 
   try {
@@ -68,9 +70,9 @@ void WriteFileAtomically(const std::string& path,
 
   fs::rename(tmp, target, ec);
   if (ec) {
-    const std::string reason = ec.message();
+    const int err = ec.value();
     fs::remove(tmp, ec);
-    ThrowCannotWrite(path, reason);
+    ThrowIoError("cannot write", path, err);
   }
 }
 

@@ -15,8 +15,8 @@
 #include <system_error>
 
 #include "csv_util.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/io/atomic_file.h"
-#include "rovbench/model/errors.h"
 
 namespace rovbench {
 

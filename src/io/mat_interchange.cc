@@ -16,8 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/io/atomic_file.h"
-#include "rovbench/model/errors.h"
 
 namespace rovbench {
 
@@ -124,14 +124,13 @@ class MatWriter {
                          units.empty() ? nullptr : units.data(), 0);
   }
   [[noreturn]] void Cannot(const char* name) const {
-    throw InputError(fmt::format("{}: cannot write: matio cannot create '{}'", path_, name));
+    throw IoError(fmt::format("{}: cannot write: matio cannot create '{}'", path_, name));
   }
   void Write(const char* name, matvar_t* var) {
     if (var == nullptr) Cannot(name);
     const int status = Mat_VarWrite(mat_, var, MAT_COMPRESSION_ZLIB);
     Mat_VarFree(var);
-    if (status != 0)
-      throw InputError(fmt::format("{}: cannot write: matio failed to write '{}'", path_, name));
+    if (status != 0) throw IoError(fmt::format("{}: cannot write: matio failed to write '{}'", path_, name));
   }
 
   mat_t* mat_;
@@ -143,7 +142,7 @@ template <typename Fill>
 void WriteMatFile(const std::string& path, const Fill& fill) {
   WriteFileAtomically(path, [&](const std::string& tmp) {
     mat_t* mat = Mat_CreateVer(tmp.c_str(), nullptr, MAT_FT_MAT5);
-    if (mat == nullptr) throw InputError(fmt::format("{}: cannot write: matio cannot create the file", path));
+    if (mat == nullptr) throw IoError(fmt::format("{}: cannot write: matio cannot create the file", path));
     try {
       MatWriter w(mat, path);
       fill(w);
@@ -151,7 +150,7 @@ void WriteMatFile(const std::string& path, const Fill& fill) {
       Mat_Close(mat);
       throw;
     }
-    if (Mat_Close(mat) != 0) throw InputError(fmt::format("{}: cannot write: matio failed to close", path));
+    if (Mat_Close(mat) != 0) throw IoError(fmt::format("{}: cannot write: matio failed to close", path));
   });
 }
 

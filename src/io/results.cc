@@ -18,8 +18,8 @@
 #include <matio.h>
 
 #include "csv_util.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/io/atomic_file.h"
-#include "rovbench/model/errors.h"
 #include "rovbench/model/types.h"
 
 namespace rovbench {
@@ -81,10 +81,10 @@ int CommandIndex(std::string_view name) {
 void WriteMatVariable(mat_t* mat, const char* name, MatX& data, const std::string& path) {
   size_t dims[2] = {static_cast<size_t>(data.rows()), static_cast<size_t>(data.cols())};
   matvar_t* var = Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, data.data(), MAT_F_DONT_COPY_DATA);
-  if (var == nullptr) throw InputError(fmt::format("{}: cannot write: matio cannot create '{}'", path, name));
+  if (var == nullptr) throw IoError(fmt::format("{}: cannot write: matio cannot create '{}'", path, name));
   const int status = Mat_VarWrite(mat, var, MAT_COMPRESSION_ZLIB);
   Mat_VarFree(var);
-  if (status != 0) throw InputError(fmt::format("{}: cannot write: matio failed to write '{}'", path, name));
+  if (status != 0) throw IoError(fmt::format("{}: cannot write: matio failed to write '{}'", path, name));
 }
 
 // One real double matrix from a MAT file, as matio reads it (column-major, like Eigen's MatX).
@@ -146,7 +146,7 @@ void WriteResultMat(const SimulationResult& r, const std::string& path) {
 
   WriteFileAtomically(path, [&](const std::string& tmp) {
     mat_t* mat = Mat_CreateVer(tmp.c_str(), nullptr, MAT_FT_MAT5);
-    if (mat == nullptr) throw InputError(fmt::format("{}: cannot write: matio cannot create the file", path));
+    if (mat == nullptr) throw IoError(fmt::format("{}: cannot write: matio cannot create the file", path));
     try {
       WriteMatVariable(mat, "t", t, path);
       WriteMatVariable(mat, "eout", eout, path);
@@ -156,7 +156,7 @@ void WriteResultMat(const SimulationResult& r, const std::string& path) {
       Mat_Close(mat);
       throw;
     }
-    if (Mat_Close(mat) != 0) throw InputError(fmt::format("{}: cannot write: matio failed to close", path));
+    if (Mat_Close(mat) != 0) throw IoError(fmt::format("{}: cannot write: matio failed to close", path));
   });
 }
 

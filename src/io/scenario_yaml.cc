@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "yaml_util.h"
 
 namespace rovbench {
@@ -86,6 +86,21 @@ Disturbance ReadDisturbance(const Ctx& d) {
   return out;
 }
 
+// `solver:` of an open-loop scenario (with step_s) or `plant_solver:` of a closed-loop one (whose
+// RK4 step comes from the control period and plant_substeps).
+void ReadSolver(const Ctx& so, bool with_step, SolverOptions* out) {
+  if (with_step) {
+    so.OnlyKeys({"method", "rtol", "atol", "step_s"});
+  } else {
+    so.OnlyKeys({"method", "rtol", "atol"});
+  }
+  if (so.Has("method"))
+    out->kind = so.Child("method").OneOf({"dopri5", "rk4"}) == 1 ? SolverKind::Rk4 : SolverKind::Dopri5;
+  if (so.Has("rtol")) out->rtol = so.Child("rtol").Number();
+  if (so.Has("atol")) out->atol = so.Child("atol").Number();
+  if (with_step && so.Has("step_s")) out->rk4_step_s = so.Child("step_s").Number();
+}
+
 Scenario FromCtx(const Ctx& root, int n) {
   root.OnlyKeys(
       {"duration_s", "sample_time_s", "initial_state", "inputs", "current_ned_m_s", "disturbance", "solver"});
@@ -95,14 +110,7 @@ Scenario FromCtx(const Ctx& root, int n) {
   if (root.Has("initial_state")) s.initial_state = root.Child("initial_state").Vector(12);
   if (root.Has("current_ned_m_s")) s.environment.current_ned_m_s = root.Child("current_ned_m_s").Vector(3);
   if (root.Has("disturbance")) s.environment.disturbance = ReadDisturbance(root.Child("disturbance"));
-  if (root.Has("solver")) {
-    const Ctx so = root.Child("solver");
-    so.OnlyKeys({"method", "rtol", "atol", "step_s"});
-    if (so.Has("method") && so.Child("method").OneOf({"dopri5", "rk4"}) == 1) s.solver.kind = SolverKind::Rk4;
-    if (so.Has("rtol")) s.solver.rtol = so.Child("rtol").Number();
-    if (so.Has("atol")) s.solver.atol = so.Child("atol").Number();
-    if (so.Has("step_s")) s.solver.rk4_step_s = so.Child("step_s").Number();
-  }
+  if (root.Has("solver")) ReadSolver(root.Child("solver"), true, &s.solver);
   if (root.Has("inputs")) {
     s.inputs = ReadInputs(root.Child("inputs"), n);
     ValidateScenario(s, n, root.source);
@@ -119,10 +127,9 @@ Scenario FromCtx(const Ctx& root, int n) {
 Vec6 ReadPose(const Ctx& c) {
   if (c.node.IsSequence()) return c.Vector(6);
   c.OnlyKeys({"x", "y", "z", "phi", "theta", "psi"});
-  static const char* const kNames[] = {"x", "y", "z", "phi", "theta", "psi"};
   Vec6 p = Vec6::Zero();
   for (int i = 0; i < 6; ++i) {
-    if (c.Has(kNames[i])) p(i) = c.Child(kNames[i]).Number();
+    if (c.Has(kPoseNames[i])) p(i) = c.Child(kPoseNames[i]).Number();
   }
   return p;
 }
@@ -213,19 +220,22 @@ ControllerSpec ReadController(const Ctx& c) {
 }
 
 ControlScenario ControlFromCtx(const Ctx& root, int n) {
-  root.OnlyKeys({"duration_s", "control_period_s", "plant_substeps", "initial_state", "reference",
-                 "current_ned_m_s", "disturbance", "noise", "allocation", "controllers"});
+  root.OnlyKeys({"duration_s", "control_period_s", "plant_substeps", "plant_solver", "initial_state",
+                 "reference", "current_ned_m_s", "disturbance", "noise", "allocation", "controllers"});
   ControlScenario out;
   ClosedLoopScenario& s = out.scenario;
-  s.reference = ReferenceTrajectory::Setpoint((Vec6() << 2, 2, 0, 0, 0, 0).finished());  // the book's task
+  s.reference = ReferenceTrajectory::Setpoint(BookTaskSetpoint());  // the book's task
   if (root.Has("duration_s")) s.duration_s = root.Child("duration_s").Number();
   if (root.Has("control_period_s")) s.control_period_s = root.Child("control_period_s").Number();
   if (root.Has("plant_substeps")) {
     const Ctx c = root.Child("plant_substeps");
     const double v = c.Number();
-    if (v < 1.0 || v > 1000.0 || v != std::floor(v)) c.Fail("must be an integer from 1 to 1000");
+    if (v < 1.0 || v > kMaxPlantSubsteps || v != std::floor(v)) {
+      c.Fail(fmt::format("must be an integer from 1 to {}", kMaxPlantSubsteps));
+    }
     s.plant_substeps = static_cast<int>(v);
   }
+  if (root.Has("plant_solver")) ReadSolver(root.Child("plant_solver"), false, &s.plant_solver);
   if (root.Has("initial_state")) s.initial_state = root.Child("initial_state").Vector(12);
   if (root.Has("reference")) {
     const Ctx r = root.Child("reference");
@@ -286,11 +296,6 @@ ControlScenario ControlFromCtx(const Ctx& root, int n) {
     }
   }
   ValidateClosedLoopScenario(s, root.source);
-  Scenario probe;  // the disturbance's own checks
-  probe.duration_s = s.duration_s;
-  probe.environment = s.environment;
-  probe.inputs = InputSchedule::Constant(VecX::Zero(n));
-  ValidateScenario(probe, n, root.source);
   return out;
 }
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <set>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "yaml_util.h"
 
 namespace rovbench {

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <vector>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/io/mat_interchange.h"
-#include "rovbench/model/errors.h"
 #include "yaml_util.h"
 
 namespace rovbench {

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench::yamlio {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <unsupported/Eigen/AutoDiff>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 
@@ -26,8 +26,7 @@ Model MakeModel(const Vehicle& v, const std::string& source) {
   m.M = m.M_rb + m.M_a;
   m.M_inv = m.M.inverse();
   m.thrust_map = v.thruster_gain * v.thruster_matrix;
-  // 0.01 rad from +-90 deg: closer than that, 1/cos(theta) amplifies rounding by > 100x.
-  m.euler_margin_cos = std::sin(0.01);
+  m.euler_margin_cos = std::sin(kEulerMarginRad);
   auto is_diag = [](const Mat6& d) { return Mat6(d - Mat6(d.diagonal().asDiagonal())).isZero(0.0); };
   m.diagonal_damping = is_diag(v.linear_damping) && is_diag(v.quadratic_damping);
   m.linear_damping_diag = v.linear_damping.diagonal();

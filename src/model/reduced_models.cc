@@ -4,7 +4,9 @@
 #include <Eigen/LU>
 #include <unsupported/Eigen/AutoDiff>
 
-#include "rovbench/model/errors.h"
+#include <algorithm>
+
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 
@@ -64,6 +66,23 @@ VecX RestrictState(const ReducedModel& rm, const Vec12& x) {
     xr(k + a) = x(6 + rm.dofs[a]);
   }
   return xr;
+}
+
+std::vector<int> FullStateIndex(const ReducedModel& rm) {
+  std::vector<int> index;
+  for (int d : rm.dofs) index.push_back(d);
+  for (int d : rm.dofs) index.push_back(6 + d);
+  return index;
+}
+
+void RequireReducedStates(const ReducedModel& rm, const std::set<std::string>& names,
+                          const std::string& context) {
+  for (const std::string& name : names) {
+    if (std::find(rm.state_names.begin(), rm.state_names.end(), name) == rm.state_names.end()) {
+      throw InputError(fmt::format("{}: '{}' is not a state of the {} model ({})", context, name, rm.name,
+                                   fmt::join(rm.state_names, ", ")));
+    }
+  }
 }
 
 namespace {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/model/dynamics.h"
-#include "rovbench/model/errors.h"
 
 namespace rovbench {
 
@@ -147,6 +147,18 @@ void ValidateVehicle(const Vehicle& v, const std::string& source) {
                        v.command_max_V(i)));
     }
   }
+}
+
+std::vector<std::string> VehicleWarnings(const Vehicle& v, const std::string& source) {
+  std::vector<std::string> out;
+  const double mg = v.mass_kg * v.gravity_m_s2;
+  if (std::abs(v.weight_N - mg) > 1e-3 * mg) {
+    out.push_back(
+        fmt::format("{}: weight_N = {} N differs from mass_kg * gravity_m_s2 = {} N by {:.3g} %; the "
+                    "dynamics use weight_N",
+                    source, v.weight_N, mg, 100.0 * (v.weight_N - mg) / mg));
+  }
+  return out;
 }
 
 }  // namespace rovbench

@@ -1,23 +1,15 @@
 #include "rovbench/sim/closed_loop.h"
 
 #include <fmt/format.h>
-#include <array>
-#include <boost/numeric/odeint.hpp>
 #include <chrono>
 #include <cmath>
-#include <functional>
-#include <random>
 
-#include "rovbench/model/errors.h"
-#include "rovbench/sim/simulator.h"
+#include "rovbench/common/errors.h"
+#include "rovbench/common/random.h"
+#include "rovbench/sim/integrator.h"
+#include "rovbench/sim/plant.h"
 
 namespace rovbench {
-
-namespace {
-
-using State = std::array<double, 12>;
-
-}  // namespace
 
 void ValidateClosedLoopScenario(const ClosedLoopScenario& s, const std::string& source) {
   const std::string at = source.empty() ? "" : source + ": ";
@@ -27,15 +19,17 @@ void ValidateClosedLoopScenario(const ClosedLoopScenario& s, const std::string& 
   };
   positive(s.duration_s, "duration_s");
   positive(s.control_period_s, "control_period_s");
-  if (s.plant_substeps < 1)
-    throw InputError(fmt::format("{}plant_substeps: must be >= 1, got {}", at, s.plant_substeps));
+  if (s.plant_substeps < 1 || s.plant_substeps > kMaxPlantSubsteps) {
+    throw InputError(fmt::format("{}plant_substeps: must be an integer in [1, {}], got {}", at,
+                                 kMaxPlantSubsteps, s.plant_substeps));
+  }
+  ValidateSolverOptions(s.plant_solver, at + "plant_solver", false);
   if (!s.initial_state.allFinite()) throw InputError(at + "initial_state: contains a non-finite number");
   if (!s.reference.IsFinite()) throw InputError(at + "reference: contains a non-finite number");
   if (!s.noise_std.allFinite() || (s.noise_std.array() < 0.0).any()) {
     throw InputError(at + "noise_std: must be finite and non-negative");
   }
-  if (!s.environment.current_ned_m_s.allFinite())
-    throw InputError(at + "current_ned_m_s: contains a non-finite number");
+  ValidateEnvironment(s.environment, source.empty() ? "scenario" : source);
 }
 
 ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const Allocator& allocator,
@@ -63,44 +57,28 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
   r.tau_demand.resize(6, N);
   r.tau_unmet.resize(6, N);
 
-  std::mt19937_64 rng(sc.noise_seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
+  NormalGenerator normal(sc.noise_seed);
   const bool noisy = !sc.noise_std.isZero(0.0);
 
   controller.Reset();
-  State x;
-  Eigen::Map<Vec12>(x.data()) = sc.initial_state;
-  Vec6 tau_thrust = Vec6::Zero();
-  const Environment& env = sc.environment;
-  const Disturbance& dist = env.disturbance;
-  // A disturbance that is fixed in the body frame (or absent) is added once per sample, not in each
-  // of the four RK4 stages.
-  const bool fixed_disturbance =
-      dist.kind == Disturbance::Kind::None ||
-      (dist.kind == Disturbance::Kind::Constant && dist.frame == Disturbance::Frame::Body);
-  const Vec6 fixed_wrench = fixed_disturbance ? DisturbanceBodyWrench(dist, 0.0, Vec6::Zero()) : Vec6::Zero();
-  auto rhs = [&](const State& xs, State& dxs, double t) {
-    const Eigen::Map<const Vec12> xv(xs.data());
-    CheckEulerSingularity(model, t, xv(4));
-    const Vec6 tau =
-        fixed_disturbance ? tau_thrust : Vec6(tau_thrust + DisturbanceBodyWrench(dist, t, xv.head<6>()));
-    Eigen::Map<Vec12>(dxs.data()) = StateDerivative<double>(model, Vec12(xv), tau, env.current_ned_m_s);
-  };
+  Plant plant(model, sc.environment);
+  OdeState x = plant.InitialState(sc.initial_state);
   AllocationResult a;
-  boost::numeric::odeint::runge_kutta4<State> rk4;
+  Rk4Integrator<> rk4;
+  Dopri5Integrator<> dopri(sc.plant_solver.atol, sc.plant_solver.rtol);
+  const bool adaptive = sc.plant_solver.kind == SolverKind::Dopri5;
   const double h = Ts / sc.plant_substeps;
+  double dopri_dt = h;  // each sample restarts DOPRI5 with the step size the last one ended with
+  const double eps = 1e-12 * std::max(1.0, sc.duration_s);
+  auto check = [&](const OdeState& xs, double ts) { plant.CheckFinite(xs, ts); };
 
   for (Eigen::Index k = 0; k < N; ++k) {
     const double t = static_cast<double>(k) * Ts;
+    plant.CheckFinite(x, t);
     const Eigen::Map<const Vec12> xk(x.data());
-    for (int i = 0; i < 12; ++i) {
-      if (!std::isfinite(xk(i))) {
-        throw RunError(fmt::format("the state became non-finite at t = {:.6g} s ({})", t, kStateNames[i]));
-      }
-    }
     Vec12 measured = xk;
     if (noisy) {
-      for (int i = 0; i < 12; ++i) measured(i) += sc.noise_std(i) * normal(rng);
+      for (int i = 0; i < 12; ++i) measured(i) += sc.noise_std(i) * normal();
     }
     const Reference ref = sc.reference.At(t);
     const Vec6 tau = controller.Update(t, k == 0 ? 0.0 : Ts, measured, ref);
@@ -114,7 +92,8 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
     }
     allocator.Allocate(tau, &a);
     controller.OnSaturation(a.unmet);
-    tau_thrust = a.delivered + fixed_wrench;
+    // Zero-order hold: the commands of sample k drive the plant over [t_k, t_k+1).
+    plant.HoldCommands(a.command_V);
     r.t(k) = t;
     r.states.col(k) = xk;
     r.commands.col(k) = a.command_V;
@@ -122,8 +101,15 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
     r.tau_demand.col(k) = tau;
     r.tau_unmet.col(k) = a.unmet;
     r.saturated_samples += a.saturated ? 1 : 0;
-    if (k + 1 < N) {
-      for (int s = 0; s < sc.plant_substeps; ++s) rk4.do_step(std::ref(rhs), x, t + s * h, h);
+    if (k + 1 == N) break;
+    if (adaptive) {
+      const double t1 = static_cast<double>(k + 1) * Ts;
+      dopri.Initialize(x, t, dopri_dt);
+      dopri.StepUntil(plant, t1, eps, check);
+      dopri.StateAt(t1, eps, x);
+      dopri_dt = std::min(dopri.step_size(), Ts);
+    } else {
+      rk4.Steps(plant, x, t, h, sc.plant_substeps);
     }
   }
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

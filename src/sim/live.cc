@@ -2,25 +2,13 @@
 
 #include <fmt/format.h>
 
-#include <array>
-#include <boost/numeric/odeint.hpp>
 #include <cmath>
-#include <functional>
 #include <limits>
-#include <numbers>
 
-#include "rovbench/model/errors.h"
-#include "rovbench/sim/simulator.h"
+#include "rovbench/common/angles.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
-
-namespace {
-
-using State = std::array<double, 12>;
-
-double WrapAngle(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
-
-}  // namespace
 
 LiveSimulation::LiveSimulation(const Model& model, std::unique_ptr<Controller> controller,
                                const LiveOptions& options)
@@ -28,6 +16,7 @@ LiveSimulation::LiveSimulation(const Model& model, std::unique_ptr<Controller> c
       controller_(std::move(controller)),
       options_(options),
       allocator_(model, options.allocation, options.allocation_weights),
+      plant_(model, options_.environment),
       x_(options.initial_state),
       command_(VecX::Zero(model.vehicle.thruster_count())) {
   if (!(options.control_period_s > 0.0) || !std::isfinite(options.control_period_s)) {
@@ -101,6 +90,7 @@ void LiveSimulation::Reset() {
   t_ = 0.0;
   pending_ = 0.0;
   x_ = options_.initial_state;
+  xs_ = plant_.InitialState(x_);
   command_.setZero();
   axes_.setZero();
   direct_.resize(0);
@@ -167,25 +157,17 @@ void LiveSimulation::Step() {
     if (controller_) controller_->OnSaturation(allocation_.unmet);
     command_ = allocation_.command_V;
   }
-  VecX saturated;
-  const Vec6 tau_thrust = ThrusterWrench(*model_, command_, &saturated);
-  const Environment& env = options_.environment;
-  auto rhs = [&](const State& xs, State& dxs, double t) {
-    const Eigen::Map<const Vec12> xv(xs.data());
-    CheckEulerSingularity(*model_, t, xv(4));
-    const Vec6 wrench = tau_thrust + DisturbanceBodyWrench(env.disturbance, t, xv.head<6>());
-    Eigen::Map<Vec12>(dxs.data()) = StateDerivative<double>(*model_, Vec12(xv), wrench, env.current_ned_m_s);
-  };
-  State x;
-  Eigen::Map<Vec12>(x.data()) = x_;
-  boost::numeric::odeint::runge_kutta4<State> rk4;
-  rk4.do_step(std::ref(rhs), x, t_, h);
-  const Eigen::Map<const Vec12> next(x.data());
-  if (!next.allFinite()) {
-    throw RunError(
-        fmt::format("the state became non-finite at t = {:.6g} s; the simulation stopped", t_ + h));
+  plant_.HoldCommands(command_);
+  next_ = xs_;  // same size: no allocation
+  rk4_.Step(plant_, next_, t_, h);
+  for (double v : next_) {
+    if (!std::isfinite(v)) {
+      throw RunError(
+          fmt::format("the state became non-finite at t = {:.6g} s; the simulation stopped", t_ + h));
+    }
   }
-  x_ = next;
+  xs_.swap(next_);
+  x_ = Eigen::Map<const Vec12>(xs_.data());
   t_ += h;
 }
 

@@ -4,7 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
+#include "rovbench/model/dynamics.h"
 
 namespace rovbench {
 
@@ -85,6 +86,45 @@ Vec6 Disturbance::At(double t) const {
 
 const char* SolverName(SolverKind k) { return k == SolverKind::Dopri5 ? "dopri5" : "rk4"; }
 
+SolverKind ParseSolverKind(const std::string& name, const std::string& what) {
+  if (name == "dopri5") return SolverKind::Dopri5;
+  if (name == "rk4") return SolverKind::Rk4;
+  throw InputError(fmt::format("{}: solver '{}' (expected dopri5 or rk4)", what, name));
+}
+
+void ValidateSolverOptions(const SolverOptions& s, const std::string& what, bool check_rk4_step) {
+  auto positive = [&](double x, const char* key) {
+    if (!std::isfinite(x) || x <= 0.0) {
+      throw InputError(fmt::format("{}.{}: must be a positive finite number, got {}", what, key, x));
+    }
+  };
+  positive(s.rtol, "rtol");
+  positive(s.atol, "atol");
+  if (check_rk4_step) positive(s.rk4_step_s, "step_s");
+}
+
+void ValidateEnvironment(const Environment& e, const std::string& source) {
+  if (!e.current_ned_m_s.allFinite()) {
+    throw InputError(fmt::format("{}: current_ned_m_s: contains a non-finite number", source));
+  }
+  const Disturbance& d = e.disturbance;
+  if (!(d.constant.allFinite() && d.offset.allFinite() && d.amplitude.allFinite() &&
+        d.frequency_rad_s.allFinite() && d.phase_rad.allFinite())) {
+    throw InputError(fmt::format("{}: disturbance: contains a non-finite number", source));
+  }
+  if (d.kind == Disturbance::Kind::Table) {
+    if (d.times_s.empty() || d.times_s.size() != d.values.size()) {
+      throw InputError(fmt::format("{}: disturbance.table: needs at least one row", source));
+    }
+    RequireIncreasing(d.times_s, source, "disturbance.table");
+    for (std::size_t i = 0; i < d.values.size(); ++i) {
+      if (!d.values[i].allFinite()) {
+        throw InputError(fmt::format("{}: disturbance.table: row {}: non-finite value", source, i + 1));
+      }
+    }
+  }
+}
+
 void ValidateScenario(const Scenario& s, int n, const std::string& source) {
   auto positive = [&](double x, const char* key) {
     if (!std::isfinite(x) || x <= 0.0) {
@@ -97,12 +137,10 @@ void ValidateScenario(const Scenario& s, int n, const std::string& source) {
     throw InputError(fmt::format("{}: sample_time_s: {} s over {} s gives more than 1e8 samples", source,
                                  s.sample_time_s, s.duration_s));
   }
-  positive(s.solver.rtol, "solver.rtol");
-  positive(s.solver.atol, "solver.atol");
-  positive(s.solver.rk4_step_s, "solver.step_s");
+  ValidateSolverOptions(s.solver, source + ": solver");
   if (!s.initial_state.allFinite())
     throw InputError(fmt::format("{}: initial_state: contains a non-finite number", source));
-  if (std::abs(std::cos(s.initial_state(4))) < std::sin(0.01)) {
+  if (std::abs(std::cos(s.initial_state(4))) < std::sin(kEulerMarginRad)) {
     throw InputError(
         fmt::format("{}: initial_state: theta = {} rad is at the Euler-angle singularity (+-90 deg)", source,
                     s.initial_state(4)));
@@ -120,25 +158,7 @@ void ValidateScenario(const Scenario& s, int n, const std::string& source) {
     if (!c.allFinite())
       throw InputError(fmt::format("{}: inputs: row {}: non-finite thruster command", source, i + 1));
   }
-  if (!s.environment.current_ned_m_s.allFinite()) {
-    throw InputError(fmt::format("{}: current_ned_m_s: contains a non-finite number", source));
-  }
-  const Disturbance& d = s.environment.disturbance;
-  if (!(d.constant.allFinite() && d.offset.allFinite() && d.amplitude.allFinite() &&
-        d.frequency_rad_s.allFinite() && d.phase_rad.allFinite())) {
-    throw InputError(fmt::format("{}: disturbance: contains a non-finite number", source));
-  }
-  if (d.kind == Disturbance::Kind::Table) {
-    if (d.times_s.empty() || d.times_s.size() != d.values.size()) {
-      throw InputError(fmt::format("{}: disturbance.table: needs at least one row", source));
-    }
-    RequireIncreasing(d.times_s, source, "disturbance.table");
-    for (std::size_t i = 0; i < d.values.size(); ++i) {
-      if (!d.values[i].allFinite()) {
-        throw InputError(fmt::format("{}: disturbance.table: row {}: non-finite value", source, i + 1));
-      }
-    }
-  }
+  ValidateEnvironment(s.environment, source);
 }
 
 }  // namespace rovbench

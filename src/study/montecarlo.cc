@@ -15,9 +15,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/control/controller.h"
 #include "rovbench/model/dynamics.h"
-#include "rovbench/model/errors.h"
 
 namespace rovbench {
 
@@ -139,12 +139,6 @@ void RunSample(const Study& st, long index, Workspace* ws, SampleResult* out) {
 }
 
 }  // namespace
-
-ClosedLoopScenario BookTaskScenario() {
-  ClosedLoopScenario s;
-  s.reference = ReferenceTrajectory::Setpoint((Vec6() << 2, 2, 0, 0, 0, 0).finished());
-  return s;
-}
 
 const std::array<MetricInfo, kMonteCarloMetricCount>& MonteCarloMetrics() { return kMetrics; }
 

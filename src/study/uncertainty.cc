@@ -9,7 +9,8 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
+#include "rovbench/common/random.h"
 
 namespace rovbench {
 
@@ -17,7 +18,6 @@ namespace {
 
 using Target = ResolvedParameter::Target;
 
-constexpr const char* kDofNames[6] = {"u", "v", "w", "p", "q", "r"};
 constexpr const char* kGroups[3] = {"added_mass", "linear_damping", "quadratic_damping"};
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -30,7 +30,7 @@ constexpr int kInitialStateSlot = 20;
 constexpr int kSlotCount = 32;
 
 std::string SlotName(int slot) {
-  if (slot < kCurrentSpeedSlot) return fmt::format("{}.{}", kGroups[slot / 6], kDofNames[slot % 6]);
+  if (slot < kCurrentSpeedSlot) return fmt::format("{}.{}", kGroups[slot / 6], kVelocityNames[slot % 6]);
   if (slot == kCurrentSpeedSlot) return "current.speed_m_s";
   if (slot == kCurrentDirectionSlot) return "current.direction_rad";
   return fmt::format("initial_state.{}", kStateNames[slot - kInitialStateSlot]);
@@ -113,8 +113,6 @@ double ValueAt(const ResolvedParameter& p, double d) {
   return dist.spread_kind == SpreadKind::Absolute ? p.centre + dist.spread * d
                                                   : p.centre * (1.0 + dist.spread * d);
 }
-
-double StdNormalCdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
 
 }  // namespace
 
@@ -207,39 +205,6 @@ std::vector<ResolvedParameter> ResolveUncertainty(const UncertaintySpec& spec, c
   return out;
 }
 
-double OpenUnitInterval(std::uint64_t x) { return (static_cast<double>(x >> 12) + 0.5) * 0x1.0p-52; }
-
-double NormalQuantile(double p) {
-  if (!(p > 0.0 && p < 1.0)) {
-    throw std::domain_error(fmt::format("NormalQuantile: p = {} is outside (0, 1)", p));
-  }
-  // The lower half only, where p itself carries full precision; the upper half by symmetry.
-  if (p > 0.5) return -NormalQuantile(1.0 - p);
-  // P. J. Acklam's rational approximations (relative error 1.15e-9).
-  static constexpr double a[6] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
-                                  1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
-  static constexpr double b[5] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
-                                  6.680131188771972e+01, -1.328068155288572e+01};
-  static constexpr double c[6] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
-                                  -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
-  static constexpr double d[4] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
-                                  3.754408661907416e+00};
-  double x = 0.0;
-  if (p < 0.02425) {
-    const double q = std::sqrt(-2.0 * std::log(p));
-    x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
-        ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
-  } else {
-    const double q = p - 0.5, r = q * q;
-    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
-        (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
-  }
-  // One Halley step on Phi(x) - p with erfc (accurate in the lower tail) takes it to full precision.
-  const double e = StdNormalCdf(x) - p;
-  const double u = e * std::sqrt(2.0 * std::numbers::pi) * std::exp(0.5 * x * x);
-  return x - u / (1.0 + 0.5 * x * u);
-}
-
 double UnitDraw(const Distribution& dist, double u) {
   switch (dist.kind) {
     case DistributionKind::Uniform:
@@ -250,7 +215,7 @@ double UnitDraw(const Distribution& dist, double u) {
       // Inverse CDF of N(0, 1) on [-k, k]: p = Phi(-k) + u (Phi(k) - Phi(-k)). Each half is mapped
       // from its own tail so that 1 - p is never formed by cancellation.
       const double k = dist.truncate_sigmas;
-      const double tail = StdNormalCdf(-k);
+      const double tail = NormalCdf(-k);
       const double width = 1.0 - 2.0 * tail;
       const double z = u < 0.5 ? NormalQuantile(tail + u * width) : -NormalQuantile(tail + (1.0 - u) * width);
       return std::clamp(z, -k, k);  // rounding must not step outside the stated bounds

@@ -21,7 +21,7 @@
 #include <sstream>
 #include <thread>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench::web {
 

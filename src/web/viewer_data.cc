@@ -9,10 +9,12 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/io/identification_data.h"
 #include "rovbench/io/results.h"
-#include "rovbench/model/errors.h"
 
 namespace rovbench::web {
 
@@ -171,8 +173,8 @@ std::string ViewerRunJson(const ViewerRun& run, const Vehicle& vehicle) {
     AppendNumbers(out, run.targets[i]);
   }
   out.push_back(']');
-  nlohmann::json names = {{"eta", {"x", "y", "z", "phi", "theta", "psi"}},
-                          {"nu", {"u", "v", "w", "p", "q", "r"}}};
+  nlohmann::json names = {{"eta", std::vector<std::string>(kPoseNames, kPoseNames + 6)},
+                          {"nu", std::vector<std::string>(kVelocityNames, kVelocityNames + 6)}};
   names["u"] = nlohmann::json::array();
   for (Eigen::Index j = 0; j < run.commands.rows(); ++j) names["u"].push_back(fmt::format("u{}", j + 1));
   key("names");

@@ -1,4 +1,4 @@
-// Eq. 4.2 of the book rebuilt from the model data (MODEL_NOTES.md erratum 5).
+// Eq. 4.2 of the book rebuilt from the model data (docs/model.md, erratum 5).
 #include "rovbench/analysis/book_linear.h"
 
 #include <gtest/gtest.h>
@@ -56,7 +56,7 @@ TEST(BookLinear, EigenvaluesMatchSect41) {
   std::vector<std::complex<double>> ev(es.eigenvalues().data(), es.eigenvalues().data() + 6);
   std::sort(ev.begin(), ev.end(),
             [](auto a, auto b) { return a.imag() != b.imag() ? a.imag() < b.imag() : a.real() < b.real(); });
-  // MODEL_NOTES.md: -0.0169 +- 0.2486i, -0.0128 +- 0.3848i, -0.0282, 0 (4 decimals).
+  // docs/model.md, erratum 5: -0.0169 +- 0.2486i, -0.0128 +- 0.3848i, -0.0282, 0 (4 decimals).
   const std::vector<std::complex<double>> want = {{-0.0128, -0.3848}, {-0.0169, -0.2486}, {-0.0282, 0.0},
                                                   {0.0, 0.0},         {-0.0169, 0.2486},  {-0.0128, 0.3848}};
   for (std::size_t i = 0; i < 6; ++i) {
@@ -71,7 +71,7 @@ TEST(BookLinear, ControllableWithRankSixAndASingularA) {
   // Observability with C = I is rank 6 by duality of the same routine.
   EXPECT_EQ(ControllabilityRank(ss.A.transpose(), ss.C.transpose()).rank, 6);
   // A is singular (no roll damping): its 2-norm condition number is rounding noise, > 1e15
-  // (the book prints 1e22; MODEL_NOTES.md item 9).
+  // (the book prints 1e22; docs/model.md, erratum 9).
   const Eigen::JacobiSVD<MatX> svd(ss.A);
   const double smin = svd.singularValues()(5);
   EXPECT_TRUE(smin == 0.0 || svd.singularValues()(0) / smin > 1e15);

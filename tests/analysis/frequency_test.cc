@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "rovbench/analysis/book_linear.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench {

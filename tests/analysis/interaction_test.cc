@@ -24,8 +24,8 @@
 #include <fmt/format.h>
 
 #include "rovbench/analysis/book_linear.h"
-#include "rovbench/io/analysis_plots.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
+#include "rovbench/report/analysis_plots.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -435,8 +435,8 @@ const BookCase& Book() {
 
 TEST(BookCase, DominanceNormsMatchTheBook) {
   const DominanceRatios d = Dominance(Book().G, Book().w);
-  // MODEL_NOTES.md: 3.21e3 and 7.6e5 (the book: 3.21e3, 7.58e5). Tolerance 1 % relative: the book
-  // and the notes print three significant figures, and the model data carry four decimals.
+  // docs/model.md: 3.21e3 and 7.6e5 (the book: 3.21e3, 7.58e5). Tolerance 1 % relative: the book
+  // and docs/model.md print three significant figures, and the model data carry four decimals.
   EXPECT_NEAR(d.row_norm, 3.21e3, 0.01 * 3.21e3);
   EXPECT_NEAR(d.col_norm, 7.6e5, 0.01 * 7.6e5);
   std::cout << fmt::format("book dominance norms: row {:.6g}, column {:.6g}\n", d.row_norm, d.col_norm);

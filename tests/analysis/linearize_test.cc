@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -121,7 +121,7 @@ TEST(Linearize, AtRestTheExactModelIsTheBooksModel) {
 }
 
 TEST(Linearize, ExactDiffersFromFrozenAsModelNotesSay) {
-  // MODEL_NOTES.md erratum 5 at u_o = 0.001, w_o = 0.05: d(C(nu) nu)/dnu has entry (4,2) = 3.6355
+  // docs/model.md, erratum 5 at u_o = 0.001, w_o = 0.05: d(C(nu) nu)/dnu has entry (4,2) = 3.6355
   // where the frozen C_L has 10.0572, and quadratic heave damping adds 2 * 273.8 * 0.05 to D.
   Vec12 x0 = Vec12::Zero();
   x0(6) = 0.001;

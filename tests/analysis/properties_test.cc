@@ -15,7 +15,7 @@
 
 #include "rovbench/analysis/book_linear.h"
 #include "rovbench/analysis/frequency.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -474,7 +474,7 @@ TEST(BookModelProperties, NoZerosFullRanksAndASingularA) {
   }
   EXPECT_EQ(MinimalRealization(ss).state_count(), 6);
   // A has an exactly zero eigenvalue (no roll damping): the condition number is infinite in exact
-  // arithmetic and rounding noise above 1e15 here (MODEL_NOTES.md item 9).
+  // arithmetic and rounding noise above 1e15 here (docs/model.md, erratum 9).
   EXPECT_GT(ConditionNumber(ss.A), 1e15);
   const ModalAnalysis ma = AnalyzeModes(ss.A);
   EXPECT_EQ(ma.stability, Stability::MarginallyStable);

@@ -41,7 +41,7 @@ TEST(AnalyzeCli, BookSection41FiguresInJson) {
   EXPECT_EQ(j["observability_rank"].get<int>(), 6);
   EXPECT_TRUE(j["transmission_zeros"].empty());  // "no zeros were detected" (Sect. 4.1)
   EXPECT_TRUE(j["condition_number"].is_null() || j["condition_number"].get<double>() > 1e15);
-  // Sect. 4.6.1 (MODEL_NOTES.md): dominance 2-norms 3.21e3 and 7.6e5, within 1 %.
+  // Sect. 4.6.1 (docs/model.md): dominance 2-norms 3.21e3 and 7.6e5, within 1 %.
   EXPECT_NEAR(j["dominance"]["row_norm"].get<double>(), 3.21e3, 0.01 * 3.21e3);
   EXPECT_NEAR(j["dominance"]["col_norm"].get<double>(), 7.6e5, 0.01 * 7.6e5);
   // Fig. 4.18: the condition number of G(jw) peaks near 0.387 rad/s (grid spacing ~3.5 %).

@@ -144,6 +144,17 @@ TEST_F(Cli, RunFailureExitsWithStatus1AndLeavesNoOutput) {
   EXPECT_EQ(FileCount(), 1);
 }
 
+// A write the system refuses is a failure of the run (exit 1) naming the path and the system's
+// reason, not bad input. sysfs refuses to create files even for root, so the test needs no
+// unprivileged user.
+TEST_F(Cli, AWriteTheSystemRefusesExitsWithStatus1) {
+  const CmdResult r = Rovbench("simulate --duration 1 --out /sys/rovbench_test.csv");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("/sys/rovbench_test.csv: cannot write: Permission denied"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists("/sys/rovbench_test.csv"));
+}
+
 TEST_F(Cli, HelpExitsZero) {
   const CmdResult r = Rovbench("simulate --help");
   EXPECT_EQ(r.status, 0);

@@ -149,7 +149,7 @@ TEST_F(Identify, YawSteadyStateAndSineRegressionRecoverTheYawModel) {
   EXPECT_TRUE(Contains(id, "steady-state fit")) << id;
   EXPECT_TRUE(Contains(id, "run  3: N   4.02839 N m")) << id;
   EXPECT_GT(fs::file_size(Path("y.png")), 10000u);
-  // N_rr to 1e-4 (measured 1e-6; what remains is the roll ripple, MODEL_NOTES item 11). The vehicle's
+  // N_rr to 1e-4 (measured 1e-6; what remains is the roll ripple, docs/model.md, erratum 11). The vehicle's
   // N_r is 0: the estimate, -3e-6, is clipped to 0 in the patch (a negative damping adds energy).
   const Vehicle truth = BenchmarkVehicle();
   const Vehicle y = LoadVehicle(Path("y.yaml"));
@@ -207,7 +207,7 @@ TEST_F(Identify, DragFromACfdTable) {
   EXPECT_NEAR(u.quadratic_damping(0, 0), 105.3, 1e-9);
   EXPECT_NEAR(u.linear_damping(0, 0), 3.221, 1e-9);
   EXPECT_GT(fs::file_size(Path("u.png")), 10000u);
-  // Table 3.5's yaw moments with the quadratic-only law of Fig. 3.10: N_rr = 6.058 (MODEL_NOTES: 6.06).
+  // Table 3.5's yaw moments with the quadratic-only law of Fig. 3.10: N_rr = 6.058 (docs/model.md: 6.06).
   const std::string yaw = Write("yaw.csv", "speed_rad_s,moment_N_m\n0.1,0.067\n0.2,0.248\n0.3,0.542\n");
   const std::string q =
       Ok("identify drag --model quadratic --dof r --data " + yaw + " --out " + Path("r.yaml"));

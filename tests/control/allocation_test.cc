@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench {

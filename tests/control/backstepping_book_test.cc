@@ -8,10 +8,10 @@
 #include <cmath>
 #include <limits>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/control/allocation.h"
-#include "rovbench/control/metrics.h"
-#include "rovbench/model/errors.h"
 #include "rovbench/sim/closed_loop.h"
+#include "rovbench/sim/metrics.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -22,7 +22,7 @@ const Model& Bench() {
   return m;
 }
 
-// Table 3.11 in the book's notation (MODEL_NOTES.md): the added-mass derivatives are negative.
+// Table 3.11 in the book's notation (docs/model.md, derivative signs): added-mass derivatives are negative.
 constexpr double kM = 75.0, kIy = 3.38, kIz = 1.73;
 constexpr double kXudot = -20.392, kYvdot = -53.435, kZwdot = -126.144, kMqdot = -13.703, kNrdot = -5.263;
 
@@ -353,7 +353,7 @@ TEST(BacksteppingBook, NetBuoyancyLeavesTheSampledRelaysHeaveOffset) {
 TEST(BacksteppingBook, WithATinyEpsilonOnlyTheThrustersBoundTheLaw) {
   // epsilon = 1e-3: the relay runs at the per-DOF bounds (141-226 N), four DOFs at once exceed what
   // the thrusters can give together, the clipped wrench is no longer pure and pumps the undamped roll
-  // and pitch (MODEL_NOTES.md item 11). Measured: saturated 298.5 s of 300, roll 0.19 rad, pitch
+  // and pitch (docs/model.md, erratum 11). Measured: saturated 298.5 s of 300, roll 0.19 rad, pitch
   // 0.34 rad, while x, y, z still settle (final errors 0.3, 1.5, 0.7 mm).
   BacksteppingBookGains g;
   g.epsilon = 1e-3;

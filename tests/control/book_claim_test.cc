@@ -5,9 +5,9 @@
 #include <map>
 
 #include "rovbench/control/factory.h"
-#include "rovbench/control/metrics.h"
 #include "rovbench/io/scenario_yaml.h"
 #include "rovbench/sim/closed_loop.h"
+#include "rovbench/sim/metrics.h"
 
 namespace rovbench {
 namespace {

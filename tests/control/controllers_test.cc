@@ -6,10 +6,10 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
-#include "rovbench/control/metrics.h"
-#include "rovbench/model/errors.h"
 #include "rovbench/sim/closed_loop.h"
+#include "rovbench/sim/metrics.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -53,7 +53,7 @@ TEST(Controllers, EveryDefaultControllerReachesTheBooksTarget) {
 }
 
 TEST(Controllers, TheBooksPidPGainsDestabiliseTheCascade) {
-  // MODEL_NOTES.md item 10: the inner surge loop (time constant 95.4 / 5 = 19 s) is far slower
+  // docs/model.md, erratum 10: the inner surge loop (time constant 95.4 / 5 = 19 s) is far slower
   // than the outer loop the integral gain sets; the vehicle spirals off and saturates.
   ControllerSpec book;
   book.preset = "book";
@@ -66,7 +66,7 @@ TEST(Controllers, TheBooksPidPGainsDestabiliseTheCascade) {
 }
 
 TEST(Controllers, TheBooksPidPWithoutIntegralSettles) {
-  // The same cascade with K_i = 0 settles (MODEL_NOTES.md item 10: at x = y = 2 m within ~50 s).
+  // The same cascade with K_i = 0 settles (docs/model.md, erratum 10: at x = y = 2 m within ~50 s).
   PidPGains g = PidPGains::Book();
   g.outer_ki.setZero();
   PidPController c(Bench(), g);

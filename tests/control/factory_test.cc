@@ -4,9 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <regex>
+#include <string>
+#include <vector>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/control/controllers.h"
-#include "rovbench/model/errors.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -95,6 +100,102 @@ TEST(Factory, OverridesReplaceOneGainOrOneDof) {
   EXPECT_TRUE(test::Near(TauAt(*MakeController(spec, Bench())), TauAt(direct), 0.0));
   spec.label = "stiff pd";
   EXPECT_EQ(ControllerLabel(spec), "stiff pd");
+}
+
+// A fixed sequence of measured states with errors in every degree of freedom, the heading drifting
+// through the angle wrap; against the reference below the thrusters saturate, so the MPCs' constrained
+// QPs (which warm-start) run and the integrators' anti-windup holds engage.
+Vec12 SequenceState(int k) {
+  Vec12 x;
+  for (int i = 0; i < 12; ++i) x(i) = (i < 6 ? 0.8 : 0.3) * std::sin(0.37 * k + 1.3 * i);
+  x(5) += 3.0 + 0.01 * k;
+  return x;
+}
+
+struct SequenceRun {
+  std::vector<Vec6> wrenches;
+  std::string diagnostics;
+};
+
+// 80 updates at 20 Hz from t = 0 (40 samples of the 10 Hz MPCs), a saturation report after each as
+// the harness gives one (an unmet wrench on every third). The diagnostics line with its wall-clock
+// figure ("longest N us") masked: the only part that may differ between identical runs.
+SequenceRun RunSequence(Controller& c) {
+  constexpr int kUpdates = 80;
+  constexpr double kDt = 0.05;
+  Reference ref;
+  ref.eta << 6, -5, 3, 0.1, -0.1, -2.5;
+  ref.eta_dot << 0.2, -0.1, 0.05, 0, 0, 0.05;
+  SequenceRun r;
+  for (int k = 0; k < kUpdates; ++k) {
+    r.wrenches.push_back(c.Update(k * kDt, k == 0 ? 0.0 : kDt, SequenceState(k), ref));
+    Vec6 unmet = Vec6::Zero();
+    if (k % 3 == 0) unmet(k % 6) = 5.0;
+    c.OnSaturation(unmet);
+  }
+  r.diagnostics = std::regex_replace(c.Diagnostics(), std::regex("longest [0-9]+ us"), "longest (time) us");
+  return r;
+}
+
+bool BitwiseEqual(const Vec6& a, const Vec6& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * 6) == 0;
+}
+
+// Every type with every preset; a type with a rate limit among its gains once more with it set
+// (5 V per step), which moves the MPCs from QuickQP to BLEIC, a solver with memory of its own.
+std::vector<ControllerSpec> EverySpec() {
+  std::vector<ControllerSpec> out;
+  for (const std::string& type : ControllerTypes()) {
+    const std::vector<std::string> gains = ControllerGainNames(type);
+    const bool has_rate_limit = std::any_of(
+        gains.begin(), gains.end(), [](const std::string& g) { return g.rfind("du_max_V ", 0) == 0; });
+    for (const std::string& preset : ControllerPresets(type)) {
+      ControllerSpec spec;
+      spec.type = type;
+      spec.preset = preset;
+      out.push_back(spec);
+      if (has_rate_limit) {
+        spec.gains = {{"du_max_V", VecX::Constant(1, 5.0)}};
+        out.push_back(spec);
+      }
+    }
+  }
+  return out;
+}
+
+TEST(Factory, ResetRestoresEveryControllerToItsStateBeforeTheFirstUpdate) {
+  // Controller A runs the sequence twice (without a Reset in between, so that whatever it keeps
+  // piles up), is Reset and runs it a third time; B is new and runs it once. A Reset that missed
+  // anything (an integrator, a filter, a warm start, solver statistics) shows as a difference.
+  int stateful = 0;
+  const std::vector<ControllerSpec> specs = EverySpec();
+  ASSERT_GT(specs.size(), ControllerTypes().size());  // presets and rate limits were found
+  for (const ControllerSpec& spec : specs) {
+    SCOPED_TRACE(spec.type + ":" + spec.preset + (spec.gains.empty() ? "" : " with a rate limit"));
+    const auto a = MakeController(spec, Bench());
+    const SequenceRun first = RunSequence(*a);
+    const SequenceRun second = RunSequence(*a);
+    a->Reset();
+    const SequenceRun after_reset = RunSequence(*a);
+    const auto b = MakeController(spec, Bench());
+    const SequenceRun fresh = RunSequence(*b);
+    ASSERT_EQ(after_reset.wrenches.size(), fresh.wrenches.size());
+    for (std::size_t k = 0; k < fresh.wrenches.size(); ++k) {
+      ASSERT_TRUE(fresh.wrenches[k].allFinite()) << "update " << k;
+      EXPECT_TRUE(BitwiseEqual(after_reset.wrenches[k], fresh.wrenches[k]))
+          << "update " << k << ": after Reset " << after_reset.wrenches[k].transpose() << ", new "
+          << fresh.wrenches[k].transpose();
+    }
+    EXPECT_EQ(after_reset.diagnostics, fresh.diagnostics);
+    EXPECT_EQ(first.diagnostics, fresh.diagnostics);
+    bool differs = false;
+    for (std::size_t k = 0; k < first.wrenches.size(); ++k)
+      differs = differs || !BitwiseEqual(first.wrenches[k], second.wrenches[k]);
+    stateful += differs;
+  }
+  // The sequence does leave state behind (PID-P's and the fuzzy controller's integrals, the MPCs'
+  // estimates and plans), so the comparison above is not vacuous.
+  EXPECT_GE(stateful, 3);
 }
 
 TEST(Factory, BadTypesPresetsAndGainsNameWhatIsWrong) {

@@ -16,10 +16,10 @@
 #include <system_error>
 #include <thread>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/control/allocation.h"
-#include "rovbench/control/metrics.h"
-#include "rovbench/model/errors.h"
 #include "rovbench/sim/closed_loop.h"
+#include "rovbench/sim/metrics.h"
 #include "test_util.h"
 
 namespace rovbench {

@@ -8,11 +8,11 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
-#include "rovbench/control/metrics.h"
 #include "rovbench/control/mpc_controllers.h"
-#include "rovbench/model/errors.h"
 #include "rovbench/sim/closed_loop.h"
+#include "rovbench/sim/metrics.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -61,14 +61,119 @@ TEST(Mpc, UnconstrainedFirstMoveIsTheFiniteHorizonLqSolution) {
   }
 }
 
+// The relative residual ||A'PA - A'PB (R + B'PB)^-1 B'PA + Q - P||_F / max(1, ||P||_F), formed here
+// independently of SolveDare's own figure.
+double RiccatiResidual(const MatX& A, const MatX& B, const MatX& Q, const MatX& R, const MatX& P) {
+  const MatX rhs = A.transpose() * P * A -
+                   A.transpose() * P * B * (R + B.transpose() * P * B).inverse() * B.transpose() * P * A + Q;
+  return (rhs - P).norm() / std::max(1.0, P.norm());
+}
+
 TEST(Mpc, TheDareSolutionSatisfiesTheRiccatiEquation) {
   MpcProblem p = RandomProblem(5, 1.0);
-  const MatX P = SolveDare(p.A, p.B, p.Q, p.R);
-  const MatX rhs =
-      p.A.transpose() * P * p.A -
-      p.A.transpose() * P * p.B * (p.R + p.B.transpose() * P * p.B).inverse() * p.B.transpose() * P * p.A +
-      p.Q;
-  EXPECT_TRUE(test::Near(P, rhs, 1e-9, 1e-9));
+  const DareSolution d = SolveDare(p.A, p.B, p.Q, p.R);
+  const MatX rhs = p.A.transpose() * d.P * p.A -
+                   p.A.transpose() * d.P * p.B * (p.R + p.B.transpose() * d.P * p.B).inverse() *
+                       p.B.transpose() * d.P * p.A +
+                   p.Q;
+  EXPECT_TRUE(test::Near(d.P, rhs, 1e-9, 1e-9));
+  // Its own residual agrees with this one's: both are rounding-level (~1e-16), so 1e-13 absolute.
+  EXPECT_NEAR(d.residual, RiccatiResidual(p.A, p.B, p.Q, p.R, d.P), 1e-13);
+  EXPECT_GT(d.rcond, 0.0);
+  EXPECT_LE(d.rcond, 1.0);
+}
+
+TEST(Mpc, TheDareSolutionOfDecoupledScalarSystemsIsTheClosedForm) {
+  // Diagonal A, B, Q, R split into scalar equations b^2 p^2 + (r (1 - a^2) - q b^2) p - q r = 0,
+  // whose positive root is the stabilising solution: an exact value independent of any solver. One
+  // open-loop unstable mode (a = 1.2), one integrator (a = 1), one stable (a = 0.5).
+  const Eigen::Vector3d a(1.2, 1.0, 0.5), b(0.5, 0.1, 2.0), q(2.0, 1.0, 0.1), r(0.3, 1e-2, 4.0);
+  const DareSolution d =
+      SolveDare(MatX(a.asDiagonal()), MatX(b.asDiagonal()), MatX(q.asDiagonal()), MatX(r.asDiagonal()));
+  for (int i = 0; i < 3; ++i) {
+    const double lin = r(i) * (1.0 - a(i) * a(i)) - q(i) * b(i) * b(i);
+    // The root in the form without cancellation (lin may be negative or positive).
+    const double disc = std::sqrt(lin * lin + 4.0 * b(i) * b(i) * q(i) * r(i));
+    const double p = lin < 0.0 ? (-lin + disc) / (2.0 * b(i) * b(i)) : 2.0 * q(i) * r(i) / (lin + disc);
+    // A backward-stable solve of a well-conditioned equation: a few ulps, so 1e-13 relative.
+    EXPECT_NEAR(d.P(i, i), p, 1e-13 * p) << "mode " << i;
+  }
+  EXPECT_TRUE(
+      test::Near(MatX(d.P - MatX(d.P.diagonal().asDiagonal())), MatX::Zero(3, 3), 1e-13 * d.P.norm()));
+}
+
+TEST(Mpc, TheBenchmarkMpcTerminalCostIsTheStabilisingDareSolution) {
+  // The central MPC's design on the benchmark ROV: 12 states (6 of them integrators), 6 thrusters.
+  MpcController c(Bench(), MpcGains{});
+  const MpcProblem& p = c.mpc().problem();
+  const DareSolution& d = c.mpc().terminal_dare();
+  ASSERT_EQ(d.P.rows(), 12);
+  EXPECT_EQ(d.P, c.mpc().terminal_weight());
+  // Residual: a backward-stable solve leaves O(eps) times the condition of the equation; measured
+  // 3e-15 here, bounded at 1e-12 (the doubling it replaced stopped at a 1e-12 relative change).
+  const double residual = RiccatiResidual(p.A, p.B, p.Q, p.R, d.P);
+  EXPECT_LT(residual, 1e-12);
+  EXPECT_NEAR(d.residual, residual, 1e-13);
+  EXPECT_EQ(c.design().dare_residual, d.residual);
+  EXPECT_EQ(c.design().dare_rcond, d.rcond);
+  EXPECT_GT(d.rcond, 1e-8);  // far from the eps at which SB02OD refuses
+  EXPECT_LE(d.rcond, 1.0);
+  EXPECT_EQ(d.P, MatX(d.P.transpose()));  // exactly symmetric
+  // P >= Q > 0: P - Q = A'(P^-1 + B R^-1 B')^-1 A is positive semi-definite, so P is positive
+  // definite with every eigenvalue at least Q's smallest (4 here). Rounding: 1e-12 of |P|.
+  const Eigen::SelfAdjointEigenSolver<MatX> eig_pq(d.P - p.Q);
+  EXPECT_GE(eig_pq.eigenvalues().minCoeff(), -1e-12 * d.P.norm());
+  EXPECT_EQ(d.P.llt().info(), Eigen::Success);
+  // The LQ gain K = (R + B'PB)^-1 B'PA stabilises the discrete model: spectral radius of A - BK < 1.
+  const MatX K = (p.R + p.B.transpose() * d.P * p.B).llt().solve(p.B.transpose() * d.P * p.A);
+  const double rho = (p.A - p.B * K).eigenvalues().cwiseAbs().maxCoeff();
+  EXPECT_LT(rho, 1.0);
+  // Open loop it is not asymptotically stable (the six pose integrators), so that is the gain's doing.
+  EXPECT_GE(p.A.eigenvalues().cwiseAbs().maxCoeff(), 1.0 - 1e-9);
+  // The decentralised scheme reports the worst of its six 2-state designs.
+  DecentralisedMpcController dc(Bench(), MpcGains{});
+  EXPECT_LT(dc.design().dare_residual, 1e-12);
+  EXPECT_GT(dc.design().dare_rcond, 1e-8);
+  EXPECT_NE(dc.Diagnostics().find("DARE residual"), std::string::npos) << dc.Diagnostics();
+}
+
+TEST(Mpc, ABadlyScaledRiccatiEquationIsSolvedAndInvariantUnderInputUnits) {
+  // The yaw loop of the decentralised MPC with Perron-Frobenius scaling: a near-integrator, its input
+  // in tiny units (B ~ 5e5, R ~ 2e11). SB02OD alone put a pencil eigenvalue on the wrong side of the
+  // unit circle here (INFO = 5); SolveDare whitens the inputs first. P does not depend on the input
+  // units: u = c w gives B c and c^2 R, the same equation.
+  MatX A(2, 2), B(2, 1), Q = Eigen::Vector2d(4.0, 10.0).asDiagonal();
+  A << 0.99999999998544808, 0.099999999998544808, 0.0, 0.99999999998544808;
+  B << 24379.125961410784, 487582.51922821562;
+  const MatX R = MatX::Constant(1, 1, 225495935788.08435);
+  const DareSolution d = SolveDare(A, B, Q, R);
+  EXPECT_LT(RiccatiResidual(A, B, Q, R, d.P), 1e-12);  // measured ~1e-15, as for the others
+  const double c = 1e-5;
+  const DareSolution dc = SolveDare(A, c * B, Q, c * c * R);
+  // Two backward-stable solves of one well-conditioned equation (RCOND ~0.2): 1e-12 relative.
+  EXPECT_TRUE(test::Near(dc.P, d.P, 1e-12 * d.P.norm()));
+  const MatX K = (R + B.transpose() * d.P * B).llt().solve(B.transpose() * d.P * A);
+  EXPECT_LT((A - B * K).eigenvalues().cwiseAbs().maxCoeff(), 1.0);
+  // Every preset of the decentralised MPC designs its six loops.
+  for (const std::string& preset : ControllerPresets("mpc")) {
+    ControllerSpec spec;
+    spec.type = "mpc";
+    spec.preset = preset;
+    EXPECT_NO_THROW(MakeController(spec, Bench())) << preset;
+  }
+}
+
+TEST(Mpc, ARiccatiEquationWithoutAStabilisingSolutionIsARunErrorNamingSb02od) {
+  // The mode at 1.5 is unstable and no input reaches it: no feedback stabilises the pair.
+  const MatX A = Eigen::Vector2d(1.5, 0.5).asDiagonal();
+  const MatX B = (MatX(2, 1) << 0.0, 1.0).finished();
+  try {
+    SolveDare(A, B, MatX::Identity(2, 2), MatX::Identity(1, 1));
+    ADD_FAILURE() << "no RunError";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("SLICOT SB02OD failed (INFO = "), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(SolveDare(A, B, MatX::Identity(3, 3), MatX::Identity(1, 1)), InputError);
 }
 
 TEST(Mpc, ConstrainedSolutionsRespectTheLimitsAndAgreeAcrossSolvers) {

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
-#include "rovbench/control/metrics.h"
-#include "rovbench/model/errors.h"
 #include "rovbench/sim/closed_loop.h"
+#include "rovbench/sim/metrics.h"
 #include "test_util.h"
 
 namespace rovbench {

@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/model/vehicle.h"
 #include "test_util.h"
 
@@ -244,7 +244,7 @@ TEST(HeaveStep, ReachesOneMetreNearTheSteadyHeaveVelocity) {
   EXPECT_NEAR(e.truth.states(8, n - 1), 0.17596, 1e-5);
   EXPECT_EQ(e.data.Channel("w")(n - 1), e.truth.states(8, n - 1));
 
-  // Run on: w settles where 10 N = 5.682 w + 273.8 w^2 (MODEL_NOTES: w = 0.1109 m/s at 4 N). The
+  // Run on: w settles where 10 N = 5.682 w + 273.8 w^2 (docs/model.md: w = 0.1109 m/s at 4 N). The
   // residual ripple (< 1e-6) is the undamped pitch oscillation the T3/T4 pitch moment starts.
   HeaveStepOptions o;
   o.stop_depth_m = std::numeric_limits<double>::infinity();
@@ -256,7 +256,7 @@ TEST(HeaveStep, ReachesOneMetreNearTheSteadyHeaveVelocity) {
   EXPECT_LT(ripple, 2e-6);
   EXPECT_NEAR(kZw * w_end + kZww * w_end * w_end, 10.0, 1e-3);
 
-  // 4 N gives the figure of MODEL_NOTES.
+  // 4 N gives the figure of docs/model.md (figures reproduced).
   o.total_force_N = 4.0;
   const Experiment four = HeaveStep(m, o, ExperimentSetup{}, rng);
   EXPECT_EQ(four.truth.commands(2, 0), 2.0);
@@ -333,7 +333,7 @@ TEST(FreeDecay, HeaveDecayMatchesTheClosedFormSolution) {
     ASSERT_NEAR(e.truth.states(8, k), w, 1e-9) << e.truth.t(k);
   }
 
-  // A roll displacement is released into an undamped oscillation (MODEL_NOTES item 11).
+  // A roll displacement is released into an undamped oscillation (docs/model.md, erratum 11).
   FreeDecayOptions roll;
   roll.dof = 3;
   roll.initial_velocity = 0.0;

@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 
 namespace rovbench {
 namespace {

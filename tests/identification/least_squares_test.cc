@@ -12,7 +12,7 @@
 #include <random>
 #include <string>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench {

@@ -12,7 +12,7 @@
 #include <random>
 #include <string>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -41,7 +41,7 @@ TEST(DragFit, TableThreeFiveGivesTheBooksQuadraticYawDamping) {
   const VecX N = (VecX(3) << 0.067, 0.248, 0.542).finished();
   const DragFit d = FitDragQuadratic(r, N);
   EXPECT_NEAR(d.quadratic, 0.05937 / 0.0098, 1e-12);
-  EXPECT_NEAR(d.quadratic, 6.06, 0.005);  // MODEL_NOTES: N_rr = 6.06
+  EXPECT_NEAR(d.quadratic, 6.06, 0.005);  // docs/model.md: N_rr = 6.06
   EXPECT_EQ(d.linear, 0.0);
   // The figure's 6.0794 (and Table 3.4's 6.079) is the sum of its pressure and shear fits, fitted
   // to the unrounded CFD moments; the table's three-decimal moments give 6.058.
@@ -182,6 +182,41 @@ TEST(AddedMass, ProlateSpheroidClosedFormsAgreeWithTheGeneralEllipsoid) {
   EXPECT_NEAR(slender.k1, 0.0, 1e-6);
   EXPECT_NEAR(slender.k2, 1.0, 1e-6);
   EXPECT_NEAR(slender.k_prime, 1.0, 1e-5);
+}
+
+TEST(AddedMass, OblateSpheroidMatchesLambsClosedForms) {
+  // An oblate spheroid, a = b > c, e^2 = 1 - c^2 / a^2 (Lamb 1932, Art. 114): along the axis of
+  // symmetry gamma0 = 2 / e^2 (1 - sqrt(1 - e^2) asin(e) / e), across it alpha0 = beta0 = 1 - gamma0 / 2;
+  // A_ii = k m with k = x0 / (2 - x0). Closed forms in asin, independent of Carlson's R_D; for
+  // e >= 0.3 they lose at most two digits to cancellation, hence 1e-13 relative to each entry.
+  for (const double ratio : {0.95, 0.8, 0.5, 0.2, 0.05}) {
+    const double a = 0.4, c = ratio * a, rho = 1025.0;
+    const double e = std::sqrt(1.0 - ratio * ratio);
+    const double gamma0 = 2.0 / (e * e) * (1.0 - std::sqrt(1.0 - e * e) * std::asin(e) / e);
+    const double alpha0 = 1.0 - gamma0 / 2.0;
+    const double m = 4.0 / 3.0 * std::numbers::pi * rho * a * a * c;
+    const Vec6 added = EllipsoidAddedMass(a, a, c, rho);
+    const double a11 = alpha0 / (2.0 - alpha0) * m, a33 = gamma0 / (2.0 - gamma0) * m;
+    EXPECT_NEAR(added(0), a11, 1e-13 * a11) << "c/a = " << ratio;
+    EXPECT_NEAR(added(1), a11, 1e-13 * a11) << "c/a = " << ratio;
+    EXPECT_NEAR(added(2), a33, 1e-13 * a33) << "c/a = " << ratio;
+  }
+}
+
+TEST(AddedMass, EllipsoidCoefficientsSumToTwo) {
+  // alpha0 + beta0 + gamma0 = 2 for every ellipsoid: Carlson's identity
+  // x R_D(y, z, x) + y R_D(z, x, y) + z R_D(x, y, z) = 3 / sqrt(x y z) on three separate R_D
+  // evaluations. alpha0 = 2 A11 / (A11 + m) from A11 = alpha0 / (2 - alpha0) m; a few ulps each.
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> axis(0.05, 2.0);
+  for (int k = 0; k < 200; ++k) {
+    const double a = axis(rng), b = axis(rng), c = axis(rng);
+    const double m = 4.0 / 3.0 * std::numbers::pi * a * b * c;
+    const Vec6 added = EllipsoidAddedMass(a, b, c, 1.0);
+    double sum = 0.0;
+    for (int i = 0; i < 3; ++i) sum += 2.0 * added(i) / (added(i) + m);
+    EXPECT_NEAR(sum, 2.0, 1e-14) << a << " " << b << " " << c;
+  }
 }
 
 TEST(AddedMass, EllipsoidLimitsAndSymmetry) {

@@ -15,7 +15,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/model/vehicle.h"
 #include "test_util.h"
 

@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "rovbench/analysis/linearize.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/io/vehicle_yaml.h"
 #include "rovbench/model/dynamics.h"
-#include "rovbench/model/errors.h"
 #include "test_util.h"
 
 namespace rovbench {

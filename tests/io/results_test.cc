@@ -16,9 +16,9 @@
 #include <matio.h>
 #include <unistd.h>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/io/atomic_file.h"
-#include "rovbench/io/plot.h"
-#include "rovbench/model/errors.h"
+#include "rovbench/report/plot.h"
 
 namespace rovbench {
 namespace {

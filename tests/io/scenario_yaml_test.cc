@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench {

@@ -5,7 +5,7 @@
 
 #include <fstream>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "rovbench/study/montecarlo.h"
 #include "test_util.h"
 

@@ -84,7 +84,7 @@ TEST(Dynamics, DampingIsDissipative) {
     EXPECT_GT(nu.dot(DampingMatrix<double>(v, nu) * nu), 0.0);
     EXPECT_TRUE(test::Near(DampingForce<double>(v, nu), Vec6(DampingMatrix<double>(v, nu) * nu), 1e-12));
   }
-  // Pure roll or pitch velocity meets no damping in Table 3.11 (MODEL_NOTES.md item 11).
+  // Pure roll or pitch velocity meets no damping in Table 3.11 (docs/model.md, erratum 11).
   Vec6 roll = Vec6::Zero();
   roll(3) = 1.0;
   EXPECT_EQ(roll.dot(DampingMatrix<double>(v, roll) * roll), 0.0);

@@ -89,7 +89,7 @@ TEST(Energy, UndampedRollOscillatesAtTheRestoringFrequencyWithConstantAmplitude)
   const double w0 = std::sqrt(735.75 * 0.397 / (2.51 + 2.802));
   EXPECT_NEAR(w0, 7.42, 0.005);
   EXPECT_NEAR(o.omega, w0 * (1 - 0.05 * 0.05 / 16), 1e-3 * w0);
-  // No roll damping (MODEL_NOTES.md item 11): the amplitude after 300 s is the initial one to
+  // No roll damping (docs/model.md, erratum 11): the amplitude after 300 s is the initial one to
   // the integrator's tolerance and the sampling's resolution (|dphi| < 0.5 w0 A dt ~ 1e-3 A).
   EXPECT_NEAR(o.last_amp, 0.05, 2e-4);
   EXPECT_NEAR(o.first_amp, 0.05, 2e-4);

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/model/dynamics.h"
-#include "rovbench/model/errors.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -83,6 +83,22 @@ TEST(Vehicle, ValidationRejectsBadSizesLimitsAndNumbers) {
   v.inertia_kg_m2(0, 1) = 0.5;  // not symmetric
   EXPECT_THROW(ValidateVehicle(v, "x"), InputError);
   EXPECT_NO_THROW(ValidateVehicle(BenchmarkVehicle(), "x"));
+}
+
+// W = m g is not enforced (a vehicle may be given its weight in water) but a mismatch beyond 0.1 %
+// is reported; the benchmark's 735.75 N is 75 kg * 9.81 m/s^2 exactly.
+TEST(Vehicle, WarnsWhenTheWeightIsNotMassTimesGravity) {
+  Vehicle v = BenchmarkVehicle();
+  EXPECT_TRUE(VehicleWarnings(v, "x").empty());
+  v.weight_N *= 1.0005;
+  EXPECT_TRUE(VehicleWarnings(v, "x").empty());
+  v.weight_N = 700.0;
+  const auto w = VehicleWarnings(v, "rov.yaml");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("rov.yaml: weight_N = 700 N differs from mass_kg * gravity_m_s2 = 735.75 N"),
+            std::string::npos)
+      << w[0];
+  EXPECT_NO_THROW(ValidateVehicle(v, "x"));
 }
 
 }  // namespace

@@ -6,8 +6,8 @@
 
 #include <limits>
 
+#include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
-#include "rovbench/model/errors.h"
 #include "rovbench/sim/closed_loop.h"
 #include "test_util.h"
 

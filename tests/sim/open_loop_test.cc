@@ -16,7 +16,7 @@ const Model& Bench() {
   return m;
 }
 
-// Mean over the last `span` seconds: pitch has no damping (MODEL_NOTES.md item 11), so a step
+// Mean over the last `span` seconds: pitch has no damping (docs/model.md, erratum 11), so a step
 // in pitch moment leaves an oscillation about the trim angle rather than a settled value.
 double TailMean(const SimulationResult& r, int row, double span) {
   double sum = 0;

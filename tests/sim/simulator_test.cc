@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench {

@@ -11,7 +11,7 @@
 #include <set>
 #include <thread>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench {

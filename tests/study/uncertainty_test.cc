@@ -2,13 +2,15 @@
 // and absolute spreads, which entries the default spec touches, and the checks against the vehicle.
 #include "rovbench/study/uncertainty.h"
 
+#include "rovbench/sim/control_scenario.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <numbers>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -17,11 +19,7 @@ namespace {
 using test::Contains;
 using test::ErrorOf;
 
-ClosedLoopScenario BookTask() {
-  ClosedLoopScenario s;
-  s.reference = ReferenceTrajectory::Setpoint((Vec6() << 2, 2, 0, 0, 0, 0).finished());
-  return s;
-}
+ClosedLoopScenario BookTask() { return BookTaskScenario(); }
 
 Distribution Dist(DistributionKind kind, SpreadKind spread_kind, double spread) {
   Distribution d;
@@ -65,34 +63,6 @@ TEST(SampleSeed, IsSplitMix64) {
   // Neighbouring studies and samples are unrelated.
   EXPECT_NE(SampleSeed(1, 0), SampleSeed(2, 0));
   EXPECT_NE(SampleSeed(1, 0), SampleSeed(1, 1));
-}
-
-TEST(UnitDraws, OpenIntervalNeverReachesTheEnds) {
-  EXPECT_EQ(OpenUnitInterval(0), 0x1.0p-53);
-  EXPECT_EQ(OpenUnitInterval(~0ULL), 1.0 - 0x1.0p-53);
-  EXPECT_LT(OpenUnitInterval(~0ULL), 1.0);
-  EXPECT_EQ(OpenUnitInterval(1ULL << 63), 0.5 + 0x1.0p-53);
-}
-
-TEST(UnitDraws, NormalQuantileMatchesReferenceValues) {
-  // Reference values of Phi^-1 (R: qnorm), to 1e-15 relative.
-  EXPECT_EQ(NormalQuantile(0.5), 0.0);
-  EXPECT_NEAR(NormalQuantile(0.975), 1.959963984540054, 2e-15);
-  EXPECT_NEAR(NormalQuantile(0.025), -1.959963984540054, 2e-15);
-  EXPECT_NEAR(NormalQuantile(0.8413447460685429), 1.0, 2e-15);
-  EXPECT_NEAR(NormalQuantile(1e-10), -6.361340902404056, 1e-14);
-  EXPECT_NEAR(NormalQuantile(0x1.0p-53), -8.209536151601387, 1e-13);
-  // Round trip Phi(Phi^-1(p)) = p over 16 decades.
-  for (double p = 1e-16; p < 0.5; p *= 3.7) {
-    const double x = NormalQuantile(p);
-    EXPECT_NEAR(0.5 * std::erfc(-x / std::numbers::sqrt2), p, 1e-13 * p) << "p = " << p;
-  }
-  // Exactly odd about 1/2 on the grid of OpenUnitInterval, where 1 - u is exact too.
-  std::mt19937_64 rng(8);
-  for (int i = 0; i < 1000; ++i) {
-    const double u = OpenUnitInterval(rng());
-    EXPECT_EQ(NormalQuantile(1.0 - u), -NormalQuantile(u)) << "u = " << u;
-  }
 }
 
 // n = 200,000 seeded draws; the tolerance is 4 standard errors: sd / sqrt(n) for the mean and

@@ -17,7 +17,7 @@
 #include <sstream>
 #include <thread>
 
-#include "rovbench/model/errors.h"
+#include "rovbench/common/errors.h"
 #include "test_util.h"
 
 namespace rovbench::web {

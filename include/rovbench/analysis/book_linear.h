@@ -1,5 +1,5 @@
 // The book's frozen-coefficient linear velocity model (Sects. 1.7 and 4.1, Eqs. 1.96-1.98 and
-// 4.1-4.2; MODEL_NOTES.md erratum 5): A = -M^-1 (C_L + D_L), B = M^-1 T F_T, C = I, D = 0.
+// 4.1-4.2; docs/model.md, erratum 5): A = -M^-1 (C_L + D_L), B = M^-1 T F_T, C = I, D = 0.
 // It drops quadratic damping and the dC/dnu nu_o term, and leaves restoring forces out, exactly
 // as Eq. 4.2 does; it is not the Jacobian of the nonlinear model.
 #pragma once

@@ -1,6 +1,6 @@
 // Linear models of the ROV about an operating point.
 //
-// Two kinds, deliberately kept apart (MODEL_NOTES.md erratum 5):
+// Two kinds, deliberately kept apart (docs/model.md, erratum 5):
 // - The book's frozen-coefficient models (Sects. 1.7, 4.1: Eqs. 1.96-1.103, 4.1-4.2). The
 //   Coriolis matrix is frozen at nu_o, quadratic damping and the dC/dnu nu_o term are dropped,
 //   and J is evaluated at phi = theta = 0, psi = psi_o with J* = 0. They reproduce Eq. 4.2.

@@ -27,7 +27,7 @@
 //  * the desired velocity: an outer kinematic loop, nu_d = J(eta)^-1 (eta_d_dot + Lambda (eta_d - eta))
 //    on the plane's earth-frame degrees of freedom only (the others' errors and reference rates set to
 //    zero), then nu_d kept in the plane's body degrees of freedom only; nu~ = nu_d - nu.
-//  * the singularity at zero error (MODEL_NOTES.md item 6): the divisor e becomes sign(e) max(|e|, epsilon)
+//  * the singularity at zero error (docs/model.md, erratum 6): divisor e becomes sign(e) max(|e|, epsilon)
 //    with sign(0) = 0, so that at exactly zero error the output is zero (the midpoint of the two one-sided
 //    limits +-bound; the law is odd in e), and a NaN product gives zero too;
 //  * then the output of each degree of freedom is clamped to the largest pure wrench in that degree of

@@ -8,7 +8,7 @@
 
 namespace rovbench {
 
-/// PD with gravity compensation (Eq. 4.4 as corrected in MODEL_NOTES.md erratum 4):
+/// PD with gravity compensation (Eq. 4.4 as corrected in docs/model.md, erratum 4):
 ///   tau = J(eta)^T Kp e - J(eta)^T Kd J(eta) nu + g(eta),  e = eta_d - eta.
 /// Lyapunov function V = 0.5 (nu' M nu + e' Kp e) (Eq. 4.5), non-increasing for a constant
 /// set-point (Eq. 4.8). Book gains: Kp = 1.2, Kd = 0.75 on every degree of freedom.
@@ -19,6 +19,7 @@ struct PdGravityGains {
 class PdGravityController : public Controller {
  public:
   PdGravityController(const Model& model, const PdGravityGains& gains);
+  PdGravityController(Model&&, const PdGravityGains&) = delete;  // keeps a pointer to the model
   std::string name() const override { return "pd-gravity"; }
   void Reset() override {}
   Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override;
@@ -41,7 +42,7 @@ struct PidPGains {
   Vec6 outer_kp, outer_ki, outer_kd;  ///< [1/s, 1/s^2, -]
   Vec6 inner_kp;                      ///< [N s/m, N m s/rad]
   double integral_limit = 0.5;        ///< bound on |Ki int(e)| per degree of freedom [m/s, rad/s]
-  /// The book's gains (Sect. 4.2; unstable on the book's own model, MODEL_NOTES.md item 10).
+  /// The book's gains (Sect. 4.2; unstable on the book's own model, docs/model.md, erratum 10).
   static PidPGains Book();
   /// The default tuned set (docs/control.md gives the rule).
   static PidPGains Tuned(const Model& model);
@@ -49,6 +50,7 @@ struct PidPGains {
 class PidPController : public Controller {
  public:
   PidPController(const Model& model, const PidPGains& gains);
+  PidPController(Model&&, const PidPGains&) = delete;  // keeps a pointer to the model
   std::string name() const override { return "pid-p"; }
   void Reset() override;
   Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override;
@@ -61,7 +63,7 @@ class PidPController : public Controller {
   bool hold_integral_ = false;
 };
 
-/// Vectorial integrator backstepping (Fossen 2011 Ch. 13; MODEL_NOTES.md erratum 6):
+/// Vectorial integrator backstepping (Fossen 2011 Ch. 13; docs/model.md, erratum 6):
 ///   z1 = eta - eta_d, alpha = J^-1 (eta_d_dot - K1 z1), z2 = nu - alpha,
 ///   tau = M alpha_dot + C(nu) alpha + D(nu) alpha + g(eta) - J^T z1 - K2 z2,
 /// with alpha_dot computed exactly (d/dt J^-1 by automatic differentiation along eta_dot).
@@ -73,6 +75,7 @@ struct BacksteppingGains {
 class BacksteppingController : public Controller {
  public:
   BacksteppingController(const Model& model, const BacksteppingGains& gains);
+  BacksteppingController(Model&&, const BacksteppingGains&) = delete;  // keeps a pointer to the model
   std::string name() const override { return "backstepping"; }
   void Reset() override {}
   Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override;

@@ -16,7 +16,7 @@ struct ControllerSpec {
   /// "pid-p", "pd-gravity", "backstepping" (vectorial) or "backstepping-book" (Eqs. 4.16-4.33).
   std::string type = "pid-p";
   /// A named gain set; "" or "default" is the type's default. pid-p: "tuned" (default), "book"
-  /// (Sect. 4.2, unstable: MODEL_NOTES.md item 10); pd-gravity: "book"; backstepping: "default";
+  /// (Sect. 4.2, unstable: docs/model.md, erratum 10); pd-gravity: "book"; backstepping: "default";
   /// backstepping-book: "book" (station keeping, Eqs. 4.23, 4.25-4.27, as simulated in Sect. 4.4.4),
   /// "horizontal" (Eqs. 4.28-4.30), "vertical" (Eqs. 4.31-4.33).
   std::string preset;
@@ -43,7 +43,9 @@ void CheckControllerGain(const std::string& type, const std::string& gain, const
 /// Builds the controller for `model` (which must outlive it). InputError naming the type, preset or
 /// gain that is unknown or invalid (gains must be finite and non-negative).
 std::unique_ptr<Controller> MakeController(const ControllerSpec& spec, const Model& model);
+std::unique_ptr<Controller> MakeController(const ControllerSpec&, Model&&) = delete;  // would dangle
 /// The type's default preset, no overrides.
 std::unique_ptr<Controller> MakeController(const std::string& type, const Model& model);
+std::unique_ptr<Controller> MakeController(const std::string&, Model&&) = delete;
 
 }  // namespace rovbench

@@ -21,7 +21,8 @@ class OutputVariable;
 namespace rovbench {
 
 /// The directory of the shipped rule bases: the environment variable ROVBENCH_FUZZY_DIR when it is set
-/// and not empty, else the compile-time ROVBENCH_FUZZY_DIR (the build defines it as the source tree's
+/// and not empty; else PREFIX/share/rovbench/fuzzy when the running program is PREFIX/bin/... and that
+/// exists (an installed rovbench); else the compile-time ROVBENCH_FUZZY_DIR (the source tree's
 /// data/fuzzy).
 std::string DefaultFuzzyDir();
 

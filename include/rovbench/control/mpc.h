@@ -46,6 +46,18 @@ struct MpcSolution {
   double cost = 0.0;    ///< the objective at `moves` (constant terms dropped)
 };
 
+/// The stabilising solution of the discrete algebraic Riccati equation with two figures of its
+/// accuracy, for the reports of the designs that use it.
+struct DareSolution {
+  MatX P;  ///< nx x nx, symmetric positive semi-definite (exactly symmetric)
+  /// ||A'PA - A'PB (R + B'PB)^-1 B'PA + Q - P||_F / max(1, ||P||_F): the relative residual of the
+  /// equation at P, computed here in double precision (a backward-stable solve gives ~1e-15).
+  double residual = 0.0;
+  /// SLICOT's RCOND: an estimate of the reciprocal 1-norm condition number of the nx x nx linear
+  /// system U1' P = U2' from which P is computed (1: perfectly conditioned; SB02OD refuses < eps).
+  double rcond = 0.0;
+};
+
 class LinearMpc {
  public:
   /// Precomputes the condensed QP (Hessian, its Cholesky factor, gradient maps). InputError for
@@ -66,6 +78,10 @@ class LinearMpc {
   VecX UnconstrainedMoves(const VecX& x0, const VecX& u_prev, const VecX& x_ref, const VecX& u_ref,
                           const VecX& a = VecX()) const;
 
+  /// Forgets the warm start and builds the solver's state anew, so that the next Solve gives what the
+  /// first Solve of a new LinearMpc with the bounds now in force would give, bit for bit.
+  void Reset();
+
   /// Changes the input bounds from the next solve on (a derated or failed thruster). InputError for
   /// wrong sizes or lo > hi. With rate limits, a bound that the last input cannot reach in one step
   /// makes the next problem infeasible: the caller's fallback handles it.
@@ -73,6 +89,9 @@ class LinearMpc {
 
   const MpcProblem& problem() const { return p_; }
   const MatX& terminal_weight() const { return p_.P; }
+  /// The DARE solution behind the terminal weight, with its residual and RCOND; when the problem
+  /// gave P itself, no DARE was solved: P is empty and residual and rcond are NaN.
+  const DareSolution& terminal_dare() const { return dare_; }
   int nx() const { return static_cast<int>(p_.A.rows()); }
   int nu() const { return static_cast<int>(p_.B.cols()); }
   int moves() const { return nc_; }
@@ -85,6 +104,7 @@ class LinearMpc {
   bool Feasible(const VecX& U, const VecX& u_prev) const;
 
   MpcProblem p_;
+  DareSolution dare_;
   MpcSolver solver_;
   int nc_ = 0;
   MatX H_;                         // nu Nc square: 2 (G'Qb G + E'Rb E + E'D'Sb D E)
@@ -98,8 +118,11 @@ class LinearMpc {
 
 /// The stabilising solution P of the discrete algebraic Riccati equation
 ///   P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q
-/// by the structure-preserving doubling algorithm (quadratic convergence; Chu et al. 2004).
-/// RunError if it does not converge (an unstabilisable or undetectable pair).
-MatX SolveDare(const MatX& A, const MatX& B, const MatX& Q, const MatX& R);
+/// (A nx x nx, B nx x nu, Q nx x nx symmetric >= 0, R nu x nu symmetric > 0) by SLICOT's SB02OD:
+/// the stable deflating subspace of the extended symplectic pencil, by QZ with reordering (Van Dooren
+/// 1981). InputError for inconsistent sizes; RunError naming SB02OD's INFO and its meaning when it
+/// fails (INFO 5 or 6: no stabilising solution, i.e. (A, B) not stabilisable or (A, Q) with an
+/// unobservable mode on the unit circle).
+DareSolution SolveDare(const MatX& A, const MatX& B, const MatX& Q, const MatX& R);
 
 }  // namespace rovbench

@@ -54,6 +54,14 @@ struct MpcStats {
   double max_solve_s = 0.0;                          ///< longest solve (wall clock)
 };
 
+/// The terminal cost's design, reported beside the statistics: the accuracy figures of the DARE
+/// solution behind it (DareSolution); for the decentralised scheme the worst over its six loops (the
+/// largest residual, the smallest RCOND). Fixed at construction; Reset does not touch it.
+struct MpcDesign {
+  double dare_residual = 0.0;  ///< relative residual of the Riccati equation at P (~1e-15 when sound)
+  double dare_rcond = 0.0;     ///< SLICOT SB02OD's reciprocal condition estimate, in (0, 1]
+};
+
 /// One MPC on the whole 12-state model, inputs the n thruster commands [V] (box constraints exactly
 /// the command limits; optional rate limits). A failed solve applies the last feasible plan shifted
 /// by one step, clipped to the limits (or the last command if there is none).
@@ -68,6 +76,7 @@ class MpcController : public Controller {
   std::string Diagnostics() const override;
 
   const MpcStats& stats() const { return stats_; }
+  const MpcDesign& design() const { return design_; }
   /// Derates the thrusters from the next MPC sample on (limits inside the vehicle's) [V]. With a
   /// rate limit, a command that cannot reach the new box in one step is infeasible: the fallback
   /// (the last plan shifted, clipped to the new box) applies and is counted.
@@ -91,6 +100,7 @@ class MpcController : public Controller {
   double next_t_ = 0.0;
   bool started_ = false;
   MpcStats stats_;
+  MpcDesign design_;
 };
 
 /// The book's decentralised scheme: the velocity plant G(s) = (sI - A_vv)^-1 B_v T^+ (body wrench,
@@ -113,6 +123,7 @@ class DecentralisedMpcController : public Controller {
   std::string Diagnostics() const override;
 
   const MpcStats& stats() const { return stats_; }
+  const MpcDesign& design() const { return design_; }
   const Scaling& scaling() const { return scaling_; }
   const VecX& last_command() const { return u_; }
 
@@ -128,10 +139,12 @@ class DecentralisedMpcController : public Controller {
   double next_t_ = 0.0;
   bool started_ = false;
   MpcStats stats_;
+  MpcDesign design_;
 };
 
-/// "MPC: 3001 solves (2950 unconstrained), 0 failures, longest 85 us" (+ the last failure).
-std::string MpcDiagnostics(const MpcStats& s);
+/// "MPC: 3001 solves (2950 unconstrained), 0 failures, longest 85 us; terminal cost: DARE residual
+/// 2.6e-15, RCOND 7.4e-02" (+ the last failure before the "; terminal cost").
+std::string MpcDiagnostics(const MpcStats& s, const MpcDesign& d);
 
 /// The MPC error coordinates above for state x and reference eta_d (12).
 Vec12 MpcErrorState(const Vec12& x, const Vec6& eta_d);

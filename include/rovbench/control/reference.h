@@ -26,9 +26,9 @@ struct Waypoint {
 /// eta_dot is continuous and eta_ddot piecewise constant (what backstepping's alpha_dot needs).
 /// The segment's duration is set by whichever of translation and rotation is slower.
 struct PathLimits {
-  double speed_m_s = 0.1;             ///< cruise speed along the line [m/s]
-  double acceleration_m_s2 = 0.02;    ///< [m/s^2]
-  double angular_rate_rad_s = 0.1;    ///< cruise rate of the angles [rad/s]
+  double speed_m_s = 0.1;              ///< cruise speed along the line [m/s]
+  double acceleration_m_s2 = 0.02;     ///< [m/s^2]
+  double angular_rate_rad_s = 0.1;     ///< cruise rate of the angles [rad/s]
   double angular_accel_rad_s2 = 0.02;  ///< [rad/s^2]
 };
 
@@ -47,8 +47,8 @@ class ReferenceTrajectory {
   /// away), move forward along the horizontal straight line at the start depth, change depth at
   /// constant heading, then turn to the target's heading. Roll and pitch references stay at the
   /// target's values throughout.
-  static ReferenceTrajectory DecoupledManoeuvre(const Vec6& start, const Vec6& target, const PathLimits& limits,
-                                                double hold_s = 0.0);
+  static ReferenceTrajectory DecoupledManoeuvre(const Vec6& start, const Vec6& target,
+                                                const PathLimits& limits, double hold_s = 0.0);
 
   /// eta_d(t), eta_d_dot(t), eta_d_ddot(t); t < 0 reads the start, t past the end the last pose.
   Reference At(double t) const;
@@ -64,12 +64,12 @@ class ReferenceTrajectory {
 
  private:
   struct Segment {
-    double t0 = 0.0;         ///< start of motion [s]
-    double ramp_s = 0.0;     ///< acceleration (and deceleration) time [s]
-    double cruise_s = 0.0;   ///< time at cruise rate [s]
-    double rate = 0.0;       ///< cruise rate of the path parameter s in [0, 1] [1/s]
-    double hold_s = 0.0;     ///< rest at the end [s]
-    Vec6 from, delta;        ///< eta = from + s delta
+    double t0 = 0.0;        ///< start of motion [s]
+    double ramp_s = 0.0;    ///< acceleration (and deceleration) time [s]
+    double cruise_s = 0.0;  ///< time at cruise rate [s]
+    double rate = 0.0;      ///< cruise rate of the path parameter s in [0, 1] [1/s]
+    double hold_s = 0.0;    ///< rest at the end [s]
+    Vec6 from, delta;       ///< eta = from + s delta
     double motion_s() const { return 2.0 * ramp_s + cruise_s; }
   };
   std::string kind_;

@@ -163,7 +163,7 @@ struct HeaveStepOptions {
 /// One run per command, each from rest: commands V * pattern held for duration_s, long enough
 /// for the yaw rate to settle (Fig. 3.22). On the benchmark r is within 1e-5 of its steady value
 /// by 15 s; what remains is a ripple of up to 1e-5 rad/s from the undamped roll oscillation that
-/// the pattern's roll moment starts (MODEL_NOTES item 11).
+/// the pattern's roll moment starts (docs/model.md, erratum 11).
 struct YawConstantOptions {
   std::vector<double> commands_V = {1.3, 1.5, 1.7, 1.9, 2.1, 2.3, 2.5, 2.7};
   double duration_s = 30.0;
@@ -185,7 +185,7 @@ struct YawSineOptions {
 /// Free decay (Sects. 3.2-3.3): commands zero, the vehicle released with nu(dof) =
 /// initial_velocity and eta(dof) = initial_displacement, all else at rest. The springs and the
 /// pendulum of the book's rigs are not modelled: a displacement decays only in roll and pitch
-/// (restoring moments), and on the benchmark those have no damping (MODEL_NOTES item 11).
+/// (restoring moments), and on the benchmark those have no damping (docs/model.md, erratum 11).
 struct FreeDecayOptions {
   int dof = 2;                        ///< 0..5: surge, sway, heave, roll, pitch, yaw
   double initial_velocity = 0.3;      ///< [m/s] or [rad/s]

@@ -55,7 +55,7 @@ VecX ExponentiallyWeightedLeastSquares(const MatX& H, const VecX& y, double lamb
 
 struct RlsOptions {
   double lambda = 1.0;        ///< forgetting factor in (0, 1]; 1 = infinite memory. The book's 0.001
-                              ///< (Sect. 3.6.4.1) is accepted; usual values are 0.95-1 (MODEL_NOTES item 7)
+                              ///< (Sect. 3.6.4.1) is accepted; typically 0.95-1 (docs/model.md, erratum 7)
   VecX theta0;                ///< initial estimate, p; empty = 0 (the book)
   MatX P0;                    ///< initial covariance, p x p symmetric positive definite; empty = p0_scale I
   double p0_scale = 100.0;    ///< the book's P = 100 I_2

@@ -2,9 +2,9 @@
 // (docs/identification.md). SI units throughout; every array of one call has one entry per sample.
 //
 // Signs: the project stores added mass and damping as positive magnitudes, as the vehicle's M_A,
-// D_L and D_Q do (MODEL_NOTES, Table 3.11): added_mass = -Z_wdot, linear_damping = -Z_w in SNAME
+// D_L and D_Q do (docs/model.md, derivative signs): added_mass = -Z_wdot, linear_damping = -Z_w in SNAME
 // notation. The book's Eq. 3.14 prints (m + Z_wdot); with its sign convention that is m - Z_wdot,
-// body mass plus added mass (MODEL_NOTES item 7), and that is what is implemented.
+// body mass plus added mass (docs/model.md, erratum 7), and that is what is implemented.
 //
 //   Sect. 3.6.2   FitDragQuadraticLinear, FitDragQuadratic       (Figs. 3.9-3.10, Tables 3.4-3.5)
 //   Sect. 3.6.3   SphereAddedMass, ProlateSpheroidLamb, ...      (Table 3.7's check of the panel code)
@@ -107,7 +107,7 @@ Vec6 EllipsoidAddedMass(double a, double b, double c, double rho);
 // ---------------------------------------------------------------------------------------------
 // Heave step test (Sect. 3.6.4.1)
 //
-// Model (Eq. 3.14 with the sign of MODEL_NOTES item 7, neutral buoyancy, heave only, no Coriolis):
+// Model (Eq. 3.14 with the sign of docs/model.md erratum 7, neutral buoyancy, heave only, no Coriolis):
 //   (m + A33) w_dot + D_L33 w [+ D_Q33 |w| w] = Z
 // Regression (Eqs. 3.15-3.18): w_dot = alpha Z - beta w [- gamma |w| w], i.e. y = w_dot and the row
 // h' = [Z, -w (, -|w| w)], theta = [alpha, beta (, gamma)], with (Eq. 3.17)
@@ -194,6 +194,11 @@ struct HeadingModel {
   /// The steady yaw rate [rad/s] that the constant moment N [N m] holds (Eq. 3.26 solved for r).
   double SteadyRate(double moment) const;
 };
+
+/// The yaw rate r [rad/s] of the heading model from r(0) = r0 under the moments N [N m] (n samples,
+/// period dt [s], N linear between samples), by RK4 at dt (sim/integrator.h). InputError for a
+/// non-positive dt or non-finite input.
+VecX SimulateHeading(const HeadingModel& model, double r0, const VecX& moment, double dt);
 
 /// Eq. 3.26 from steady (r, N) pairs [rad/s, N m] (Figs. 3.22-3.23; the book: N_|r|r = 5.4815,
 /// N_r = 4.6114, R^2 = 0.9755): FitDragQuadraticLinear on the pairs.

@@ -4,9 +4,7 @@
 
 #include <string>
 
-#include "rovbench/control/allocation.h"
-#include "rovbench/control/factory.h"
-#include "rovbench/sim/closed_loop.h"
+#include "rovbench/sim/control_scenario.h"
 #include "rovbench/sim/scenario.h"
 
 namespace rovbench {
@@ -17,15 +15,6 @@ namespace rovbench {
 Scenario ScenarioFromYaml(const std::string& text, int thruster_count,
                           const std::string& source = "<string>");
 Scenario LoadScenario(const std::string& path, int thruster_count);
-
-/// A closed-loop scenario file (`rovbench control --scenario`, `rovbench compare`): the task, the
-/// environment, the allocation and the controllers to run. Format: docs/file-formats.md.
-struct ControlScenario {
-  ClosedLoopScenario scenario;
-  AllocationMethod allocation = AllocationMethod::PseudoInverse;
-  VecX allocation_weights;                  ///< for the weighted inverse; empty means ones
-  std::vector<ControllerSpec> controllers;  ///< empty when the file names none
-};
 
 /// Parses and validates a closed-loop scenario (without a `reference`, the book's x_d = y_d = 2 m) for a
 /// vehicle with `thruster_count` thrusters. Every controller's type, preset and gains are checked here, so

@@ -16,6 +16,10 @@
 
 namespace rovbench {
 
+/// How close theta may come to +-90 deg before Euler kinematics stop [rad]: closer than 0.01 rad,
+/// 1/cos(theta) in J2 (Eq. 1.25) amplifies rounding by more than 100x.
+inline constexpr double kEulerMarginRad = 0.01;
+
 /// Immutable data derived once from a Vehicle (no allocation in the right-hand side).
 struct Model {
   Vehicle vehicle;
@@ -24,7 +28,7 @@ struct Model {
   Mat6 M;                         ///< M = M_RB + M_A (Eq. 1.29)
   Mat6 M_inv;                     ///< M^-1, precomputed: the hot path multiplies, never solves
   Mat6X thrust_map;               ///< T F_T (6 x n): body wrench per command volt [N/V, N m/V]
-  double euler_margin_cos = 0.0;  ///< |cos(theta)| below this stops Euler kinematics
+  double euler_margin_cos = 0.0;  ///< sin(kEulerMarginRad): |cos(theta)| below this stops Euler kinematics
   bool diagonal_damping = false;  ///< D_L and D_Q diagonal (the book's case): 6 products, not 72
   Vec6 linear_damping_diag;       ///< diag(D_L) when diagonal_damping
   Vec6 quadratic_damping_diag;    ///< diag(D_Q) when diagonal_damping

@@ -9,6 +9,7 @@
 // scalar equations appear with quadratic damping added; M_r is the in-plane block of M.
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,7 @@ struct ReducedModel {
 /// Builds the reduced model of `plane` from a full model (kept by pointer: it must outlive the
 /// reduced model).
 ReducedModel MakeReducedModel(const Model& full, Plane plane);
+ReducedModel MakeReducedModel(Model&&, Plane) = delete;  // the result points to `full`
 
 /// Parses "station-keeping", "horizontal" or "vertical"; throws InputError otherwise.
 Plane ParsePlane(const std::string& name);
@@ -42,6 +44,17 @@ Plane ParsePlane(const std::string& name);
 Vec12 EmbedState(const ReducedModel& rm, const VecX& x_reduced);
 /// The in-plane entries (2k) of a full 12-state.
 VecX RestrictState(const ReducedModel& rm, const Vec12& x_full);
+
+/// The full-state row (0..11 of [eta; nu]) of each reduced state, in the reduced state's order:
+/// the dofs, then 6 + the dofs (2k), so that RestrictState(rm, x)(i) = x(FullStateIndex(rm)[i]).
+std::vector<int> FullStateIndex(const ReducedModel& rm);
+
+/// An operating point of the full model can set only the states the reduced model keeps: the
+/// others are held at zero (the header above), so a value given for one would be dropped unseen.
+/// Throws InputError "context: 'name' is not a state of the NAME model (x, y, ...)" for the first of
+/// `names` (full-state names, kStateNames) that is not in rm.state_names.
+void RequireReducedStates(const ReducedModel& rm, const std::set<std::string>& names,
+                          const std::string& context);
 
 /// x_r_dot for a reduced state (2k) and an in-plane wrench tau_r (k) [N, N m]; still water.
 /// Templated on the scalar (instantiated for double and AutoDiffScalar<VectorXd>).

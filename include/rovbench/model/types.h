@@ -33,5 +33,10 @@ using MatX = Eigen::MatrixXd;
 /// Names of the 12 states in order, as used in CSV headers and operating points.
 inline constexpr const char* kStateNames[12] = {"x", "y", "z", "phi", "theta", "psi",
                                                 "u", "v", "w", "p",   "q",     "r"};
+/// The pose eta (the first six states) and the velocity nu (the last six), by name.
+inline constexpr const char* const* kPoseNames = kStateNames;
+inline constexpr const char* const* kVelocityNames = kStateNames + 6;
+/// The six degrees of freedom in the order of eta and nu (SNAME, book Table 1.1).
+inline constexpr const char* kDofNames[6] = {"surge", "sway", "heave", "roll", "pitch", "yaw"};
 
 }  // namespace rovbench

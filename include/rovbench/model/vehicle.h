@@ -1,10 +1,11 @@
 // The vehicle description: every physical parameter of a 6-DOF ROV, in SI units.
 //
 // The benchmark vehicle is Chin & Lau (2020) Table 3.11 with the thruster matrix of Eq. 3.8
-// (exact lever arms); see ../shared/spec/MODEL_NOTES.md and vehicles/chin2020_benchmark.yaml.
+// (exact lever arms); see docs/model.md (the benchmark vehicle) and vehicles/chin2020_benchmark.yaml.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "rovbench/model/types.h"
 
@@ -32,8 +33,8 @@ Mat6X BenchmarkThrusterConfiguration();
 struct Vehicle {
   std::string name = "vehicle";
   double mass_kg = 0.0;                   ///< m: rigid-body mass [kg]
-  double gravity_m_s2 = 9.81;             ///< g [m/s^2]
-  double weight_N = 0.0;                  ///< W = m g [N]
+  double gravity_m_s2 = 9.81;             ///< g [m/s^2]; the dynamics use weight_N, not m g
+  double weight_N = 0.0;                  ///< W [N], nominally m g (VehicleWarnings says when not)
   double buoyancy_N = 0.0;                ///< B = rho g V [N]
   Mat3 inertia_kg_m2 = Mat3::Zero();      ///< I_O: inertia tensor about the body origin [kg m^2], as it
                                           ///< stands in M_RB (Eq. 1.3): [[Ix, -Ixy, -Ixz], ...]
@@ -50,7 +51,7 @@ struct Vehicle {
   int thruster_count() const { return static_cast<int>(thruster_matrix.cols()); }
 };
 
-/// The built-in benchmark ROV, exactly as MODEL_NOTES.md gives it (Table 3.11, Eq. 3.8).
+/// The built-in benchmark ROV, exactly as docs/model.md gives it (Table 3.11, Eq. 3.8).
 Vehicle BenchmarkVehicle();
 
 /// The rigid-body inertia matrix M_RB of Eq. 1.3 (Fossen 2011 Eq. 3.44), 6x6.
@@ -60,5 +61,10 @@ Mat6 RigidBodyMass(const Vehicle& v);
 /// inconsistent (non-positive mass, M = M_RB + M_A not symmetric positive definite, limits,
 /// non-finite numbers, damping not positive semi-definite, thruster sizes).
 void ValidateVehicle(const Vehicle& v, const std::string& source);
+
+/// What is legal but probably a mistake, one sentence each naming `source` and the fields: today,
+/// a weight W that differs from m g by more than 0.1 % (the restoring forces of Eq. 1.33 use W as
+/// given, so a vehicle weighed in water, or with a different g, may mean it). Empty when none.
+std::vector<std::string> VehicleWarnings(const Vehicle& v, const std::string& source);
 
 }  // namespace rovbench

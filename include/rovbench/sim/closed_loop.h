@@ -1,7 +1,7 @@
 // The closed-loop harness (book Chapter 4): a controller sampled at its own period with zero-order
-// hold, thrust allocation and saturation between controller and plant, the plant integrated by
-// fixed-step RK4 between samples, with the core's current and disturbance and optional seeded
-// measurement noise.
+// hold, thrust allocation and saturation between controller and plant (sim/plant.h), the plant
+// integrated between samples by fixed-step RK4 (the default) or adaptive DOPRI5 (sim/integrator.h),
+// with the environment's current and disturbance and optional seeded measurement noise.
 #pragma once
 
 #include <cstdint>
@@ -14,16 +14,22 @@
 
 namespace rovbench {
 
+/// The most RK4 substeps per control period a scenario may ask for.
+inline constexpr int kMaxPlantSubsteps = 1000;
+
 struct ClosedLoopScenario {
   double duration_s = 300.0;       ///< simulated time [s]
   double control_period_s = 0.01;  ///< controller sample time [s] (100 Hz)
-  int plant_substeps = 1;          ///< RK4 steps of the plant per control period
+  int plant_substeps = 1;          ///< RK4 steps of the plant per control period (1..kMaxPlantSubsteps)
+  /// The plant's integrator between samples: RK4 in plant_substeps equal steps (rk4_step_s is not
+  /// used), or DOPRI5 to rtol/atol, restarted at each sample because the held commands jump there.
+  SolverOptions plant_solver = {.kind = SolverKind::Rk4, .rtol = 1e-6, .atol = 1e-9};
   Vec12 initial_state = Vec12::Zero();
   /// eta_d(t): a set-point (the book's task: x_d = y_d = 2 m), waypoints or Fig. 1.3's manoeuvre.
   ReferenceTrajectory reference;
   Environment environment;          ///< current and disturbance, as in open loop
   Vec12 noise_std = Vec12::Zero();  ///< measurement noise standard deviation per state
-  std::uint64_t noise_seed = 1;     ///< seed of the noise generator (std::mt19937_64)
+  std::uint64_t noise_seed = 1;     ///< seed of the noise generator (common/random.h NormalGenerator)
 };
 
 /// One row per controller sample, t_k = k * control_period (k = 0..N-1).
@@ -41,7 +47,8 @@ struct ClosedLoopResult {
 };
 
 /// InputError (messages prefixed with `source` when given) for a non-positive duration or period,
-/// plant_substeps < 1, non-finite states, targets or current, or negative noise.
+/// plant_substeps outside [1, kMaxPlantSubsteps], bad plant tolerances, non-finite states, targets,
+/// current or disturbance, or negative noise.
 void ValidateClosedLoopScenario(const ClosedLoopScenario& scenario, const std::string& source = "");
 
 /// Runs the loop. Throws RunError naming the time when the controller returns a non-finite

@@ -1,7 +1,7 @@
 // A simulation driven by a person: the viewer's live mode (the book's joystick of Sect. 3.6.1).
 //
-// The plant is the full nonlinear model integrated by fixed-step RK4 at the control period, with
-// the environment's current and disturbance, exactly as in the closed-loop harness. Commands come
+// The plant (sim/plant.h) is integrated by fixed-step RK4 at the control period, with the
+// environment's current and disturbance, exactly as in the closed-loop harness. Commands come
 // in two modes:
 // - manual (no controller): six stick axes in [-1, 1] (surge, sway, heave, roll, pitch, yaw) ask
 //   for that fraction of the largest pure wrench the thrusters can deliver in each degree of
@@ -20,6 +20,8 @@
 
 #include "rovbench/control/allocation.h"
 #include "rovbench/control/controller.h"
+#include "rovbench/sim/integrator.h"
+#include "rovbench/sim/plant.h"
 #include "rovbench/sim/scenario.h"
 
 namespace rovbench {
@@ -80,10 +82,13 @@ class LiveSimulation {
   LiveOptions options_;
   Allocator allocator_;
   AllocationResult allocation_;
+  Plant plant_;  // drives from options_.environment, declared above it
+  Rk4Integrator<> rk4_;
+  OdeState xs_, next_;  // the plant's whole state, and the step's scratch copy (kept on failure)
   Vec6 full_axis_ = Vec6::Zero();
   double t_ = 0.0;
   double pending_ = 0.0;  // simulated time asked for but not yet stepped [s]
-  Vec12 x_;
+  Vec12 x_;               // the rigid-body part of xs_, for state()
   VecX command_;
   Vec6 axes_ = Vec6::Zero();
   VecX direct_;  // direct thruster commands; empty when the axes are in charge

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "rovbench/model/types.h"
+#include "rovbench/sim/solver.h"
 
 namespace rovbench {
 
@@ -48,21 +49,14 @@ struct Disturbance {
 
   /// The wrench in the frame it was given, at time t.
   Vec6 At(double t) const;
+  /// Absent, or constant in the body frame: then it depends on neither t nor the attitude.
+  bool FixedInBody() const { return kind == Kind::None || (kind == Kind::Constant && frame == Frame::Body); }
 };
 
 /// Ocean current (constant in NED, irrotational; Fossen 2011 Sect. 10.3) and disturbance.
 struct Environment {
   Vec3 current_ned_m_s = Vec3::Zero();
   Disturbance disturbance;
-};
-
-enum class SolverKind { Dopri5, Rk4 };
-
-struct SolverOptions {
-  SolverKind kind = SolverKind::Dopri5;  ///< adaptive Dormand-Prince 5(4), or fixed-step RK4
-  double rtol = 1e-3;                    ///< Dopri5 relative tolerance (the book's ode45 setting)
-  double atol = 1e-6;                    ///< Dopri5 absolute tolerance (ode45's default)
-  double rk4_step_s = 0.01;              ///< RK4 step [s]; shortened to land exactly on samples
 };
 
 struct Scenario {
@@ -74,7 +68,9 @@ struct Scenario {
   SolverOptions solver;
 };
 
-const char* SolverName(SolverKind k);
+/// InputError naming `source` for a non-finite current or disturbance, or a disturbance table whose
+/// times do not increase.
+void ValidateEnvironment(const Environment& e, const std::string& source);
 
 /// Throws InputError naming `source` when the scenario is inconsistent with a vehicle of
 /// `thruster_count` thrusters (sizes, non-finite numbers, non-increasing times, bad tolerances).

@@ -1,7 +1,9 @@
-// Open-loop simulation of the full nonlinear model (book Chapter 2, Sect. 3.7) with Boost.Odeint.
+// Open-loop simulation of the full nonlinear model (book Chapter 2, Sect. 3.7): the plant
+// (sim/plant.h) driven by a schedule of thruster commands, integrated by sim/integrator.h.
 #pragma once
 
 #include "rovbench/model/dynamics.h"
+#include "rovbench/sim/plant.h"
 #include "rovbench/sim/scenario.h"
 
 namespace rovbench {
@@ -21,7 +23,7 @@ struct SimulationResult {
 /// Integrates `scenario` on `model`. The integration restarts at every discontinuity of the
 /// inputs (rows of a Previous schedule, rows of a disturbance table) so that the adaptive solver
 /// never steps across a jump. Throws RunError, naming the time, when the state becomes
-/// non-finite or theta comes within 0.01 rad of +-90 deg (Euler kinematics singular).
+/// non-finite or theta comes within kEulerMarginRad of +-90 deg (Euler kinematics singular).
 /// The scenario must have been validated (ValidateScenario).
 SimulationResult Simulate(const Model& model, const Scenario& scenario);
 
@@ -29,12 +31,5 @@ SimulationResult Simulate(const Model& model, const Scenario& scenario);
 /// (Monte Carlo), where allocating and first-touching ~300 kB per run costs as much as the
 /// integration itself (BM_OpenLoop300s_Dopri5 vs BM_OpenLoop300s_Dopri5_FreshResult).
 void Simulate(const Model& model, const Scenario& scenario, SimulationResult* result);
-
-/// Throws RunError naming t and theta when theta is within 0.01 rad of +-90 deg (the Euler
-/// kinematics' singularity). One compare in the common case |theta| < pi/2 - 0.01.
-void CheckEulerSingularity(const Model& model, double t, double theta);
-
-/// The body-frame disturbance wrench at time t and attitude eta (rotates earth-frame wrenches).
-Vec6 DisturbanceBodyWrench(const Disturbance& d, double t, const Vec6& eta);
 
 }  // namespace rovbench

@@ -18,8 +18,9 @@
 
 #include "rovbench/control/allocation.h"
 #include "rovbench/control/factory.h"
-#include "rovbench/control/metrics.h"
 #include "rovbench/sim/closed_loop.h"
+#include "rovbench/sim/control_scenario.h"
+#include "rovbench/sim/metrics.h"
 #include "rovbench/study/uncertainty.h"
 
 namespace rovbench {
@@ -34,9 +35,6 @@ enum class ControllerDesign {
   /// performance varies over a family of vehicles.
   Drawn,
 };
-
-/// The book's task (Chapter 4): x_d = y_d = 2 m from rest, 300 s, controller at 100 Hz, RK4 at 0.01 s.
-ClosedLoopScenario BookTaskScenario();
 
 struct MonteCarloOptions {
   long samples = 100;  ///< the study is samples 0 .. samples-1

@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "rovbench/common/random.h"
 #include "rovbench/model/vehicle.h"
 #include "rovbench/sim/closed_loop.h"
 
@@ -127,15 +128,6 @@ DrawnSample Draw(const UncertaintySpec& spec, const Vehicle& nominal_vehicle,
 /// The unit draw d of a distribution from one uniform u in (0, 1): 2u - 1 (uniform), Phi^-1(u)
 /// (normal), or the inverse CDF of the normal truncated to [-k, k]. Exposed for the tests.
 double UnitDraw(const Distribution& d, double u);
-/// u in (0, 1) from one generator output: (floor(x / 2^12) + 0.5) / 2^52, exact in double, never 0
-/// or 1 (with 53 bits, k + 0.5 would round up to 2^53 for the largest k, giving u = 1).
-double OpenUnitInterval(std::uint64_t x);
-/// The standard normal quantile Phi^-1(p), 0 < p < 1: Acklam's rational approximation (relative
-/// error 1.15e-9) refined by one Halley step on erfc, which brings it to about 1e-15 (the tests
-/// check reference values to 2e-15 and Phi(Phi^-1(p)) = p to 1e-13 relative down to p = 1e-16).
-/// std::domain_error outside (0, 1).
-double NormalQuantile(double p);
-
 /// The seed of sample `index` of a study with seed `study_seed`: the (index + 1)-th output of a
 /// SplitMix64 generator started at `study_seed` (Steele, Lea & Flood 2014; Vigna's reference code),
 ///   z = study_seed + (index + 1) * 0x9E3779B97F4A7C15 (mod 2^64),
