@@ -44,7 +44,8 @@ configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/rovbench/version
 # reads at start; users need no Node.js at run time.
 set(ROVBENCH_WEB_OUT ${PROJECT_BINARY_DIR}/web)
 if(ROVBENCH_BUILD_WEB)
-  add_subdirectory(web)
+  # Its own binary folder: vite empties ${ROVBENCH_WEB_OUT} on every build, CMake's files included.
+  add_subdirectory(web ${PROJECT_BINARY_DIR}/web-build)
 endif()
 
 add_subdirectory(src)

@@ -90,7 +90,9 @@ add_dependencies(test_cli rovbench)
 # The viewer in a real browser: Debian's chromium driven by playwright-core (web/tests/). Screenshots
 # go to build/<preset>/test-artifacts/web, kept as the CI run's artefacts.
 if(ROVBENCH_BUILD_WEB)
-  add_test(NAME web_e2e COMMAND ${NODE_EXECUTABLE} --test ${PROJECT_SOURCE_DIR}/web/tests/)
+  # The files by name: Node 22 reads a bare directory argument as a module path.
+  file(GLOB web_test_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/tests/*.test.mjs)
+  add_test(NAME web_e2e COMMAND ${NODE_EXECUTABLE} --test ${web_test_files})
   set_tests_properties(web_e2e PROPERTIES
     TIMEOUT 300
     ENVIRONMENT "ROVBENCH=$<TARGET_FILE:rovbench>;ROVBENCH_WEB_DIR=${ROVBENCH_WEB_OUT};ROVBENCH_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
