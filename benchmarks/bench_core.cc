@@ -176,6 +176,51 @@ void BM_ClosedLoop300s_PidP_FreshResult(benchmark::State& st) {
 }
 BENCHMARK(BM_ClosedLoop300s_PidP_FreshResult)->Unit(benchmark::kMillisecond);
 
+// The book's task on scenarios/tether.yaml's 30 m umbilical (20 nodes): the tether's axial waves
+// make RK4 substep at 0.95 of its stable step (3 substeps per 0.01 s period; docs/tether.md).
+void BM_ClosedLoop300s_PidP_Tether(benchmark::State& st) {
+  const auto c = MakeController("pid-p", Bench());
+  const Allocator a(Bench(), AllocationMethod::PseudoInverse);
+  ClosedLoopScenario sc;
+  sc.reference = ReferenceTrajectory::Setpoint((Vec6() << 2, 2, 0, 0, 0, 0).finished());
+  sc.environment.current_ned_m_s = Vec3(0.1414, 0.1414, 0.0);
+  TetherParameters t;
+  t.length_m = 30.0;
+  t.diameter_m = 0.02;
+  t.wet_weight_N_m = 0.1;
+  t.axial_stiffness_N = 3.0e5;
+  t.damping_N_s = 75.0;
+  t.anchor_ned_m = Vec3(-15.0, 0.0, -10.0);
+  t.attachment_body_m = Vec3(0.0, 0.0, -0.2);
+  sc.environment.tether = t;
+  ClosedLoopResult r;
+  for (auto _ : st) {
+    RunClosedLoop(Bench(), *c, a, sc, &r);
+    benchmark::DoNotOptimize(r.states.data());
+  }
+}
+BENCHMARK(BM_ClosedLoop300s_PidP_Tether)->Unit(benchmark::kMillisecond);
+
+// The book's task with first-order thrusters (T_c = 0.2 s) on all six: the plant's general path.
+void BM_ClosedLoop300s_PidP_FirstOrderThrusters(benchmark::State& st) {
+  Vehicle v = BenchmarkVehicle();
+  ThrusterModel m;
+  m.kind = ThrusterModel::Kind::FirstOrder;
+  m.time_constant_s = 0.2;
+  v.thruster_models.assign(6, m);
+  const Model model = MakeModel(v, "bench");
+  const auto c = MakeController("pid-p", model);
+  const Allocator a(model, AllocationMethod::PseudoInverse);
+  ClosedLoopScenario sc;
+  sc.reference = ReferenceTrajectory::Setpoint((Vec6() << 2, 2, 0, 0, 0, 0).finished());
+  ClosedLoopResult r;
+  for (auto _ : st) {
+    RunClosedLoop(model, *c, a, sc, &r);
+    benchmark::DoNotOptimize(r.states.data());
+  }
+}
+BENCHMARK(BM_ClosedLoop300s_PidP_FirstOrderThrusters)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace rovbench
 

@@ -1,5 +1,5 @@
 # One static library per layer, each depending only on the layers below it:
-#   common <- model <- analysis <- control <- sim <- identification, study <- io <- report, web, app
+#   common <- model <- analysis <- control <- navigation <- sim <- identification, study <- io <- report, web, app
 # and rovbench::rovbench, all of them. Public headers are in include/rovbench/<layer>/.
 
 # add_rovbench_layer(NAME SOURCES ... [PUBLIC deps ...] [PRIVATE deps ...]): rovbench::NAME.
@@ -21,6 +21,7 @@ add_subdirectory(common)
 add_subdirectory(model)
 add_subdirectory(analysis)
 add_subdirectory(control)
+add_subdirectory(navigation)
 add_subdirectory(sim)
 add_subdirectory(identification)
 add_subdirectory(study)

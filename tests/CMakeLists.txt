@@ -21,13 +21,24 @@ rovbench_test(test_model
   model/energy_test.cc
   model/reduced_models_test.cc
   model/reduced_state_test.cc
+  model/thruster_test.cc
 )
 rovbench_test(test_sim
   sim/simulator_test.cc
   sim/open_loop_test.cc
   sim/live_test.cc
   sim/plant_test.cc
+  sim/current_test.cc
+  sim/faults_test.cc
+  sim/tether_test.cc
+  sim/observation_test.cc
+  sim/tethered_plant_test.cc
 )
+rovbench_test(test_navigation
+  navigation/sensors_test.cc
+  navigation/ekf_test.cc
+)
+target_link_libraries(test_navigation PRIVATE Boost::headers)  # chi-squared quantiles for the NEES bounds
 rovbench_test(test_analysis
   analysis/book_linear_test.cc
   analysis/linearize_test.cc
@@ -114,6 +125,12 @@ if(ROVBENCH_BUILD_PYTHON AND ROVBENCH_BUILD_WEB AND NOT ROVBENCH_SANITIZE)
             /usr/bin/python3)
   set_tests_properties(install_tree PROPERTIES TIMEOUT 600)
 endif()
+
+# The script behind the docs' figures of the harder plant runs and writes what they quote.
+add_test(NAME plant_effects_script
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_plant_effects.py ${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE:rovbench>)
+set_tests_properties(plant_effects_script PROPERTIES TIMEOUT 300 ENVIRONMENT "MPLBACKEND=Agg")
 
 # No layer includes a layer above it (docs/architecture.md).
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})

@@ -48,7 +48,18 @@ int Run(const ControlFlags& f) {
   log.states = r.states;
   log.commands = r.commands;
   if (!f.out.empty()) {
-    WriteResultCsv(log, f.out, {"x_d", "y_d", "z_d", "phi_d", "theta_d", "psi_d"}, r.reference);
+    // The book's plant writes what it always did; thruster models and faults add each thruster's
+    // thrust and the plant's extension states.
+    std::vector<std::string> names = {"x_d", "y_d", "z_d", "phi_d", "theta_d", "psi_d"};
+    MatX extra = r.reference;
+    log.extension = r.extension;
+    log.extension_names = r.extension_names;
+    if (r.thrust.rows() > 0) {
+      for (Eigen::Index i = 0; i < r.thrust.rows(); ++i) names.push_back(fmt::format("F{}_N", i + 1));
+      extra.resize(6 + r.thrust.rows(), r.samples());
+      extra << r.reference, r.thrust;
+    }
+    WriteResultCsv(log, f.out, names, extra);
   }
   if (!f.plot.empty()) {
     MatX overlay = MatX::Constant(12, r.samples(), std::numeric_limits<double>::quiet_NaN());
@@ -76,6 +87,7 @@ int Run(const ControlFlags& f) {
                m.effort_abs, m.effort_sq, m.time_saturated_s);
     fmt::print("attitude    max |roll| {:.4f} rad, max |pitch| {:.4f} rad\n", m.max_abs_roll,
                m.max_abs_pitch);
+    for (const std::string& e : r.events) fmt::print("fault       {}\n", e);
     if (const std::string diag = controller->Diagnostics(); !diag.empty())
       fmt::print("solver      {}\n", diag);
     fmt::print("wall time   {:.1f} ms\n", r.wall_time_s * 1e3);

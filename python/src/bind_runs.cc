@@ -83,8 +83,14 @@ Arguments (all optional; keywords override the scenario file):
 
 Returns a dict: label, t (N,) [s], states (N x 12) true state, commands (N x n) [V] held over
 [t_k, t_k+1), reference (N x 6) eta_d, tau_demand and tau_unmet (N x 6) [N, N m],
-saturated_samples, control_period_s, wall_time_s, diagnostics (the controller's own report) and
-metrics (closed_loop_metrics' dict). Releases the GIL while running.
+saturated_samples, control_period_s, wall_time_s, diagnostics (the controller's own report),
+metrics (closed_loop_metrics' dict), observation ('state', 'noisy_state', 'sensors+ekf'), thrust
+(N x n each thruster's thrust [N], or N x 0 for the book's ideal thrusters without faults),
+extension_names and extension (N x e: thruster states and tether nodes), estimate (N x 12, the
+navigation filter's estimate with sensors+ekf, else N x 0), nees (N, or empty) and events (one line
+per fault and per fault the allocator learnt of). The scenario file carries faults, fault-aware
+allocation, the current's variation, a tether and the observation (docs/file-formats.md); the
+vehicle file the thruster models. Releases the GIL while running.
 )doc";
 
 constexpr const char* kMetricsDoc = R"doc(
@@ -259,6 +265,13 @@ py::dict RunClosedLoopPy(const std::string& controller, const std::string& prese
   d["wall_time_s"] = result.wall_time_s;
   d["diagnostics"] = ctrl->Diagnostics();
   d["metrics"] = MetricsDict(ComputeMetrics(result, sc.control_period_s));
+  d["observation"] = ObservationName(sc.observation);
+  d["thrust"] = Rows(result.thrust);
+  d["extension_names"] = result.extension_names;
+  d["extension"] = Rows(result.extension);
+  d["estimate"] = Rows(result.estimate);
+  d["nees"] = ReadOnly(result.nees);
+  d["events"] = result.events;
   return d;
 }
 

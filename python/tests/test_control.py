@@ -110,3 +110,31 @@ def test_runs_in_threads_equal_serial_runs():
         parallel = list(pool.map(lambda kw: rb.run_closed_loop(**kw), jobs))
     for kw, got in zip(jobs, parallel):
         np.testing.assert_array_equal(got["states"], rb.run_closed_loop(**kw)["states"])
+
+
+def test_harder_plant_from_files(repo, tmp_path):
+    # Thruster lags from the vehicle file: one state per thruster, and each thruster's thrust.
+    lag = rb.run_closed_loop(vehicle=str(repo / "vehicles" / "chin2020_thruster_dynamics.yaml"), duration_s=5.0)
+    assert lag["extension_names"] == [f"thrust{i}_N" for i in range(1, 7)]
+    assert lag["extension"].shape == (501, 6)
+    assert lag["thrust"].shape == (501, 6)
+    # The thrust lags the command: after the first sample it is not yet f_T u (a 0.2 s lag).
+    assert not np.allclose(lag["thrust"][1], lag["commands"][1])
+    # A fault from the scenario file: T5 gives nothing from 20 s, and the events say so.
+    fault = rb.run_closed_loop(scenario=str(repo / "scenarios" / "thruster5_lost.yaml"), duration_s=25.0)
+    t = fault["t"]
+    assert np.all(fault["thrust"][t >= 20.0 - 1e-9, 4] == 0.0)
+    assert fault["events"][0] == "t = 20 s: thruster 5 lost"
+    assert "rank 5" in fault["events"][1]
+    # Control from the sensors through the EKF.
+    scen = tmp_path / "ekf.yaml"
+    scen.write_text("observation: sensors+ekf\n")
+    ekf = rb.run_closed_loop(scenario=str(scen), duration_s=10.0)
+    assert ekf["observation"] == "sensors+ekf"
+    assert ekf["estimate"].shape == (1001, 12)
+    assert ekf["nees"].shape == (1001,)
+    # The estimate tracks the truth to centimetres in 10 s of dead reckoning.
+    assert np.max(np.abs(ekf["estimate"][:, :3] - ekf["states"][:, :3])) < 0.05
+    # The book's plant: no thrust log, no extension, no estimate.
+    book = rb.run_closed_loop(duration_s=1.0)
+    assert book["thrust"].shape == (101, 0) and book["estimate"].shape == (101, 0) and book["events"] == []

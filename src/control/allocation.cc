@@ -225,25 +225,95 @@ AllocationMethod ParseAllocation(const std::string& name) {
       "unknown allocation method \"{}\" (expected pseudoinverse, weighted or constrained)", name));
 }
 
+AllocationCapability ConfigurationCapability(const Mat6X& map) {
+  AllocationCapability c;
+  Eigen::JacobiSVD<MatX> svd(map, Eigen::ComputeFullU);
+  const VecX& sv = svd.singularValues();
+  const double tol = 1e-9 * (sv.size() > 0 ? sv(0) : 0.0);
+  c.rank = 0;
+  for (Eigen::Index i = 0; i < sv.size(); ++i) c.rank += sv(i) > tol ? 1 : 0;
+  c.uncontrollable = svd.matrixU().rightCols(6 - c.rank);
+  for (int j = 0; j < 6; ++j) {
+    if (c.rank < 6 && c.uncontrollable.row(j).norm() > 1e-9) c.lost_dofs.push_back(j);
+  }
+  return c;
+}
+
+std::string AllocationCapability::Describe() const {
+  if (rank == 6) return "rank 6: every degree of freedom controllable";
+  std::string dofs;
+  for (std::size_t i = 0; i < lost_dofs.size(); ++i)
+    dofs += fmt::format("{}{}", i == 0 ? "" : ", ", kDofNames[lost_dofs[i]]);
+  std::string dirs;
+  for (Eigen::Index k = 0; k < uncontrollable.cols(); ++k) {
+    dirs += " [";
+    for (int j = 0; j < 6; ++j) dirs += fmt::format("{}{:.3f}", j == 0 ? "" : " ", uncontrollable(j, k));
+    dirs += "]";
+  }
+  return fmt::format("rank {}: pure {} out of reach; unreachable wrench direction(s) [X Y Z K M N]:{}", rank,
+                     dofs.empty() ? "(none)" : dofs, dirs);
+}
+
 Allocator::Allocator(const Model& model, AllocationMethod method, const VecX& weights)
-    : model_(&model), method_(method) {
-  const Mat6X& a = model.thrust_map;
+    : model_(&model), method_(method), map_(model.thrust_map) {
+  lo_ = model.vehicle.command_min_V;
+  hi_ = model.vehicle.command_max_V;
+  Build(weights);
+}
+
+Allocator::Allocator(const Model& model, AllocationMethod method, const VecX& weights,
+                     const ThrusterHealth& h, const Vec6& priorities)
+    : model_(&model), method_(method), map_(model.thrust_map), priority_(priorities), prioritised_(true) {
+  if (!priorities.allFinite() || (priorities.array() <= 0.0).any())
+    throw InputError("allocation.priorities: must be 6 positive finite numbers [X Y Z K M N]");
+  const int n = static_cast<int>(map_.cols());
+  if (h.effectiveness.size() != n || h.fixed_thrust_N.size() != n) {
+    throw InputError(fmt::format("allocation: thruster health needs {} entries, got {} and {}", n,
+                                 h.effectiveness.size(), h.fixed_thrust_N.size()));
+  }
+  lo_ = model.vehicle.command_min_V;
+  hi_ = model.vehicle.command_max_V;
+  for (int i = 0; i < n; ++i) {
+    const double e = h.effectiveness(i);
+    if (!(e >= 0.0 && e <= 1.0) || !std::isfinite(h.fixed_thrust_N(i))) {
+      throw InputError(
+          fmt::format("allocation: thruster {} health: effectiveness {} (must be in [0, 1]), fixed "
+                      "thrust {} N",
+                      i + 1, e, h.fixed_thrust_N(i)));
+    }
+    fixed_ += model.vehicle.thruster_matrix.col(i) * h.fixed_thrust_N(i);
+    has_fixed_ = has_fixed_ || h.fixed_thrust_N(i) != 0.0;
+    map_.col(i) *= e;
+    if (e == 0.0) lo_(i) = hi_(i) = 0.0;  // a thruster that cannot act is told to do nothing
+  }
+  Build(weights);
+}
+
+void Allocator::Build(const VecX& weights) {
+  const Mat6X& a = map_;
   const int n = static_cast<int>(a.cols());
-  if (n < 1 || model.vehicle.command_min_V.size() != n || model.vehicle.command_max_V.size() != n) {
+  weights_ = weights;
+  if (n < 1 || lo_.size() != n || hi_.size() != n) {
     throw InputError(
         fmt::format("allocation: the thrust map has {} columns but the limits have {} and {} entries", n,
-                    model.vehicle.command_min_V.size(), model.vehicle.command_max_V.size()));
+                    lo_.size(), hi_.size()));
   }
-  if (method == AllocationMethod::Weighted) {
+  // The fault-aware allocator weights the residual by S: (S A)^+ S in place of A^+. With full rank
+  // the weighting changes nothing (the residual is zero); it decides where a deficit falls.
+  const Mat6X sa = prioritised_ ? Mat6X(priority_.asDiagonal() * a) : a;
+  if (method_ == AllocationMethod::Weighted) {
     // W^-1 A' (A W^-1 A')^+ (Eq. 1.40, with the Gram matrix pseudo-inverted when singular) equals
     // W^-1/2 (A W^-1/2)^+ identically, since B'(B B')^+ = B^+ for any B. The SVD of A W^-1/2 is
     // taken instead of inverting A W^-1 A', whose condition number is the square of it.
     const VecX w_inv_sqrt = CheckedWeights(weights, n).cwiseSqrt().cwiseInverse();
-    inverse_ = w_inv_sqrt.asDiagonal() * PseudoInverse(a * w_inv_sqrt.asDiagonal());
+    inverse_ = w_inv_sqrt.asDiagonal() * PseudoInverse(sa * w_inv_sqrt.asDiagonal());
   } else {
     // Constrained starts from the clipped pseudoinverse command, so it needs the same inverse.
-    inverse_ = PseudoInverse(a);
+    inverse_ = PseudoInverse(sa);
   }
+  if (prioritised_) inverse_ = inverse_ * priority_.asDiagonal();
+  capability_ = ConfigurationCapability(a);
+  if (capability_.rank < 6) unreachable_ = MatX::Identity(6, 6) - a * inverse_;
 }
 
 AllocationResult Allocator::Allocate(const Vec6& tau) const {
@@ -259,19 +329,22 @@ void Allocator::Allocate(const Vec6& tau, AllocationResult* out) const {
                                  kWrenchNames[i], tau(i)));
     }
   }
-  const Mat6X& a = model_->thrust_map;
-  const VecX& lo = model_->vehicle.command_min_V;
-  const VecX& hi = model_->vehicle.command_max_V;
+  const Mat6X& a = map_;
+  const VecX& lo = lo_;
+  const VecX& hi = hi_;
 
   AllocationResult& r = *out;
   VecX& u = r.command_V;
   u.resize(inverse_.rows());  // a no-op when the caller reuses `out`: no heap traffic per sample
-  u.noalias() = inverse_ * tau;
+  // The stuck thrusters' wrench is subtracted only when there is one: results without a fault stay
+  // bit for bit (down to the sign of a zero).
+  const Vec6 demand = has_fixed_ ? Vec6(tau - fixed_) : tau;
+  u.noalias() = inverse_ * demand;
   if (!u.allFinite()) {
     // A finite but enormous demand (~1e308) overflows the product to inf - inf = NaN; scaled, it
     // overflows at most to +-inf, which clips to a limit like any other oversized command.
     const double scale = tau.cwiseAbs().maxCoeff();
-    u.noalias() = inverse_ * (tau / scale);
+    u.noalias() = inverse_ * (demand / scale);
     u *= scale;
   }
   bool clipped = false;
@@ -282,11 +355,25 @@ void Allocator::Allocate(const Vec6& tau, AllocationResult* out) const {
   }
   // Within the limits, the pseudoinverse command already is the exact optimum the regularised QP
   // only approximates (least squares, minimum norm among the least-squares commands): keep it.
-  if (method_ == AllocationMethod::Constrained && clipped) u = ConstrainedCommand(a, tau, lo, hi, u);
+  if (method_ == AllocationMethod::Constrained && clipped) {
+    u = prioritised_
+            ? ConstrainedCommand(priority_.asDiagonal() * a, priority_.asDiagonal() * demand, lo, hi, u)
+            : ConstrainedCommand(a, demand, lo, hi, u);
+  }
   r.delivered.noalias() = a * u;
+  if (has_fixed_) r.delivered += fixed_;
   r.unmet = tau - r.delivered;
-  r.saturated =
-      ((u - lo).array() <= kSaturationTolerance).any() || ((hi - u).array() <= kSaturationTolerance).any();
+  if (capability_.rank < 6) {
+    r.unreachable.noalias() = unreachable_ * demand;
+  } else {
+    r.unreachable.setZero();
+  }
+  // A thruster held at [0, 0] because it cannot act is not saturated.
+  r.saturated = false;
+  for (Eigen::Index j = 0; j < u.size(); ++j) {
+    if (lo(j) == hi(j) && lo(j) == 0.0 && map_.col(j).isZero(0.0)) continue;
+    r.saturated = r.saturated || u(j) - lo(j) <= kSaturationTolerance || hi(j) - u(j) <= kSaturationTolerance;
+  }
 }
 
 }  // namespace rovbench

@@ -25,6 +25,11 @@ Vec6 PoseError(const Vec6& eta_d, const Vec6& eta) {
   return e;
 }
 
+void ProjectOutWindup(const Vec6& a, Vec6* dI) {
+  const double along = a.dot(*dI), norm2 = a.squaredNorm();
+  if (along > 0.0 && norm2 > 0.0) *dI -= (along / norm2) * a;
+}
+
 // ---------------------------------------------------------------- PD with gravity compensation
 
 PdGravityController::PdGravityController(const Model& model, const PdGravityGains& gains)
@@ -77,15 +82,37 @@ PidPController::PidPController(const Model& model, const PidPGains& gains) : mod
 void PidPController::Reset() {
   integral_.setZero();
   hold_integral_ = false;
+  unreachable_.setZero();
 }
 
 void PidPController::OnSaturation(const Vec6& unmet) { hold_integral_ = unmet.squaredNorm() > 1e-18; }
+
+void PidPController::OnAllocation(const AllocationResult& a) {
+  // What the limits withheld stops the integrator as before; what a fault made unreachable only
+  // stops it along that direction (Update).
+  OnSaturation(a.unmet - a.unreachable);
+  unreachable_ = a.unreachable;
+}
 
 Vec6 PidPController::Update(double, double dt, const Vec12& x, const Reference& ref) {
   const Vec6 eta = x.head<6>(), nu = x.tail<6>();
   const Vec6 e = PoseError(ref.eta, eta);
   if (!hold_integral_) {
-    integral_ += dt * e;
+    if (unreachable_.isZero(0.0)) {
+      integral_ += dt * e;
+    } else {
+      // d tau / d int(e) = Kv J^-1 Ki, so a = G' w = Ki J^-T (Kv w) with J^-T = blockdiag(R, T^-T).
+      const control_detail::Attitude a0(eta);
+      const Vec6 kw = gains_.inner_kp.cwiseProduct(unreachable_);
+      Vec6 jt;
+      jt.head<3>() = a0.R() * kw.head<3>();
+      jt(3) = kw(3);
+      jt(4) = a0.cf * kw(4) - a0.sf * kw(5);
+      jt(5) = -a0.st * kw(3) + a0.ct * a0.sf * kw(4) + a0.ct * a0.cf * kw(5);
+      Vec6 inc = dt * e;
+      ProjectOutWindup(gains_.outer_ki.cwiseProduct(jt), &inc);
+      integral_ += inc;
+    }
     for (int i = 0; i < 6; ++i) {
       if (gains_.outer_ki(i) > 0.0) {
         const double bound = gains_.integral_limit / gains_.outer_ki(i);

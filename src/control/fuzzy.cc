@@ -207,7 +207,10 @@ FuzzyController::FuzzyController(const FuzzyGains& gains) : gains_(gains) {
 }
 
 FuzzyController::FuzzyController(const FuzzyController& other)
-    : gains_(other.gains_), integral_(other.integral_), hold_integral_(other.hold_integral_) {
+    : gains_(other.gains_),
+      integral_(other.integral_),
+      hold_integral_(other.hold_integral_),
+      unreachable_(other.unreachable_) {
   for (int i = 0; i < 6; ++i) {
     if (!other.dofs_[i].engine) continue;
     dofs_[i].engine.reset(other.dofs_[i].engine->clone());  // a deep copy: rules rebound to the copy
@@ -238,12 +241,18 @@ bool FuzzyController::controlled(int dof) const {
 void FuzzyController::Reset() {
   integral_.setZero();
   hold_integral_ = false;
+  unreachable_.setZero();
   for (Dof& d : dofs_) {
     if (d.engine) d.engine->restart();
   }
 }
 
 void FuzzyController::OnSaturation(const Vec6& unmet) { hold_integral_ = unmet.squaredNorm() > 1e-18; }
+
+void FuzzyController::OnAllocation(const AllocationResult& a) {
+  OnSaturation(a.unmet - a.unreachable);
+  unreachable_ = a.unreachable;
+}
 
 double FuzzyController::Evaluate(int dof, double error_n, double rate_n, double t) {
   Dof& d = dofs_[dof];
@@ -288,18 +297,27 @@ Vec6 FuzzyController::Update(double t, double dt, const Vec12& x, const Referenc
   const Vec6 e_body = control_detail::BodyRates(att, R, e);
   const Vec6 rate = control_detail::BodyRates(att, R, ref.eta_dot) - nu;
   Vec6 tau = Vec6::Zero();
+  Vec6 inc = Vec6::Zero();
+  std::array<bool, 6> integrate{};
   for (int i = 0; i < 6; ++i) {
     if (!dofs_[i].engine) continue;
     const double error_n = e_body(i) / gains_.error_scale(i);
     tau(i) = gains_.output_scale(i) * Evaluate(i, error_n, rate(i) / gains_.rate_scale(i), t);
-    const double ki = gains_.integral_gain(i);
-    if (ki == 0.0) continue;
     // Conditional integration: only inside the error band (|error_n| < 1; outside it the engine is
     // saturated in error and the vehicle is still travelling) and while the thrusters deliver the
     // demand. Its share stays within the engine's own scale.
-    if (!hold_integral_ && std::abs(error_n) < 1.0) {
+    integrate[i] = gains_.integral_gain(i) != 0.0 && !hold_integral_ && std::abs(error_n) < 1.0;
+    if (integrate[i]) inc(i) = dt * e_body(i);
+  }
+  // The integral acts on tau directly (d tau / d int = diag(Ki)): along a direction a fault made
+  // unreachable it stops growing.
+  if (!unreachable_.isZero(0.0)) ProjectOutWindup(gains_.integral_gain.cwiseProduct(unreachable_), &inc);
+  for (int i = 0; i < 6; ++i) {
+    const double ki = gains_.integral_gain(i);
+    if (!dofs_[i].engine || ki == 0.0) continue;
+    if (integrate[i]) {
       const double bound = gains_.output_scale(i) / ki;
-      integral_(i) = std::clamp(integral_(i) + dt * e_body(i), -bound, bound);
+      integral_(i) = std::clamp(integral_(i) + inc(i), -bound, bound);
     }
     tau(i) += ki * integral_(i);
   }

@@ -107,8 +107,20 @@ MatX ReadMatVariable(mat_t* mat, const char* name, const std::string& path) {
 }  // namespace
 
 void WriteResultCsv(const SimulationResult& r, const std::string& path,
-                    const std::vector<std::string>& extra_names, const MatX& extra) {
+                    const std::vector<std::string>& given_names, const MatX& given) {
   CheckWritable(r, path);
+  // The plant's extension states (thruster states) come first among the extra columns.
+  std::vector<std::string> extra_names = r.extension_names;
+  extra_names.insert(extra_names.end(), given_names.begin(), given_names.end());
+  MatX extra_block;
+  if (r.extension.rows() > 0 && given.rows() > 0) {
+    extra_block.resize(r.extension.rows() + given.rows(), r.t.size());
+    extra_block << r.extension, given;
+  }
+  const MatX& extra = r.extension.rows() == 0 ? given : given.rows() == 0 ? r.extension : extra_block;
+  if (r.extension.rows() != static_cast<Eigen::Index>(r.extension_names.size()))
+    throw RunError(fmt::format("{}: {} extension state names for {} states", path, r.extension_names.size(),
+                               r.extension.rows()));
   if (extra.rows() != static_cast<Eigen::Index>(extra_names.size()) ||
       (!extra_names.empty() && extra.cols() != r.t.size())) {
     throw RunError(fmt::format("{}: {} extra column names for a {}x{} block", path, extra_names.size(),

@@ -14,6 +14,42 @@ namespace rovbench {
 
 namespace {
 
+ThrusterModel ReadThrusterModel(const yamlio::Ctx& c) {
+  c.OnlyKeys({"model", "time_constant_s", "rate_limit_N_s", "thrust_coefficient_N_s2", "reference_thrust_N",
+              "dead_zone_V", "reverse_ratio", "thrust_curve"});
+  ThrusterModel m;
+  if (c.Has("model"))
+    m.kind = static_cast<ThrusterModel::Kind>(c.Child("model").OneOf({"static", "first-order", "propeller"}));
+  auto num = [&](const char* key, double* out) {
+    if (c.Has(key)) *out = c.Child(key).Number();
+  };
+  num("time_constant_s", &m.time_constant_s);
+  num("rate_limit_N_s", &m.rate_limit_N_s);
+  num("thrust_coefficient_N_s2", &m.thrust_coefficient_N_s2);
+  num("reference_thrust_N", &m.reference_thrust_N);
+  num("dead_zone_V", &m.dead_zone_V);
+  num("reverse_ratio", &m.reverse_ratio);
+  if (c.Has("thrust_curve")) {
+    const yamlio::Ctx t = c.Child("thrust_curve");
+    t.OnlyKeys({"voltage_V", "thrust_N"});
+    m.curve_V = t.Child("voltage_V").Numbers();
+    m.curve_N = t.Child("thrust_N").Numbers();
+  }
+  // The same checks as ValidateVehicle's, here so that the message names the line.
+  try {
+    ValidateThrusterModel(m, c.source, c.key);
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    const std::string prefix = c.source + ": " + c.key + ".";
+    c.Fail(what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+  }
+  return m;
+}
+
+}  // namespace
+
+namespace {
+
 Vehicle FromCtx(const yamlio::Ctx& root) {
   root.OnlyKeys({"name", "mass_kg", "gravity_m_s2", "weight_N", "buoyancy_N", "inertia_kg_m2",
                  "center_of_gravity_m", "center_of_buoyancy_m", "added_mass_si", "linear_damping_si",
@@ -32,8 +68,8 @@ Vehicle FromCtx(const yamlio::Ctx& root) {
   v.quadratic_damping = root.Child("quadratic_damping_si").Mat6OrDiagonal();
 
   const yamlio::Ctx th = root.Child("thrusters");
-  th.OnlyKeys(
-      {"gain_N_per_V", "command_min_V", "command_max_V", "configuration_matrix", "four_thruster_geometry"});
+  th.OnlyKeys({"gain_N_per_V", "command_min_V", "command_max_V", "configuration_matrix",
+               "four_thruster_geometry", "dynamics"});
   v.thruster_gain = th.Child("gain_N_per_V").Number();
   const bool has_matrix = th.Has("configuration_matrix");
   const bool has_geometry = th.Has("four_thruster_geometry");
@@ -64,6 +100,18 @@ Vehicle FromCtx(const yamlio::Ctx& root) {
     if (v.command_min_V(i) > v.command_max_V(i)) {
       lo.Fail(fmt::format("thruster {}: lower limit {} exceeds upper limit {}", i + 1, v.command_min_V(i),
                           v.command_max_V(i)));
+    }
+  }
+  if (th.Has("dynamics")) {
+    // One map for every thruster, or a list of one map per thruster.
+    const yamlio::Ctx d = th.Child("dynamics");
+    if (d.node.IsSequence()) {
+      if (static_cast<int>(d.node.size()) != n)
+        d.Fail(fmt::format("needs {} entries (one per thruster), got {}", n, d.node.size()));
+      for (int i = 0; i < n; ++i)
+        v.thruster_models.push_back(ReadThrusterModel(d.Item(static_cast<std::size_t>(i))));
+    } else {
+      v.thruster_models.assign(static_cast<std::size_t>(n), ReadThrusterModel(d));
     }
   }
   // Physical consistency (positive-definite M, signs) is checked on the whole vehicle; the
@@ -297,6 +345,27 @@ std::string VehicleToYaml(const Vehicle& v) {
   s += fmt::format("  command_min_V: {}\n", Seq(v.command_min_V));
   s += fmt::format("  command_max_V: {}\n", Seq(v.command_max_V));
   s += "  configuration_matrix:" + yamlio::RowsText(v.thruster_matrix, "    ") + "\n";
+  if (!v.thruster_models.empty()) {
+    s += "  dynamics:\n";
+    for (const ThrusterModel& m : v.thruster_models) {
+      s += fmt::format("    - model: {}\n", ThrusterKindName(m.kind));
+      auto put = [&](const char* key, double value, double none) {
+        if (value != none) s += fmt::format("      {}: {}\n", key, Num(value));
+      };
+      put("time_constant_s", m.time_constant_s, 0.0);
+      put("rate_limit_N_s", m.rate_limit_N_s, 0.0);
+      put("thrust_coefficient_N_s2", m.thrust_coefficient_N_s2, 0.0);
+      put("reference_thrust_N", m.reference_thrust_N, 0.0);
+      put("dead_zone_V", m.dead_zone_V, 0.0);
+      put("reverse_ratio", m.reverse_ratio, 1.0);
+      if (!m.curve_V.empty()) {
+        s += fmt::format(
+            "      thrust_curve: {{voltage_V: {}, thrust_N: {}}}\n",
+            Seq(Eigen::Map<const VecX>(m.curve_V.data(), static_cast<Eigen::Index>(m.curve_V.size()))),
+            Seq(Eigen::Map<const VecX>(m.curve_N.data(), static_cast<Eigen::Index>(m.curve_N.size()))));
+      }
+    }
+  }
   return s;
 }
 

@@ -1,5 +1,8 @@
 #include "yaml_util.h"
 
+#include <utility>
+#include <vector>
+
 #include <fmt/format.h>
 #include <algorithm>
 #include <cerrno>
@@ -17,6 +20,31 @@ std::string Where(const std::string& source, const YAML::Node& n) {
   const YAML::Mark m = n.Mark();
   if (m.line < 0) return source;
   return fmt::format("{}:{}", source, m.line + 1);
+}
+// yaml-cpp keeps both entries of a key given twice in a map and node[key] returns the first, so a
+// repeated key would silently lose its second value: walk the document once and refuse it, naming
+// both lines and the key path.
+void RejectDuplicateKeys(const YAML::Node& n, const std::string& source, const std::string& path) {
+  if (n.IsMap()) {
+    std::vector<std::pair<std::string, YAML::Mark>> seen;
+    for (const auto& kv : n) {
+      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
+      const std::string child = path.empty() ? k : path + "." + k;
+      if (kv.first.IsScalar()) {
+        for (const auto& [name, mark] : seen) {
+          if (name == k) {
+            throw InputError(fmt::format("{}: {}: key given twice (first at line {})",
+                                         Where(source, kv.first), child, mark.line + 1));
+          }
+        }
+        seen.emplace_back(k, kv.first.Mark());
+      }
+      RejectDuplicateKeys(kv.second, source, child);
+    }
+  } else if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i)
+      RejectDuplicateKeys(n[i], source, fmt::format("{}[{}]", path, i));
+  }
 }
 }  // namespace
 
@@ -132,6 +160,7 @@ Mat6 Ctx::Mat6OrDiagonal() const {
 Ctx Parse(const std::string& text, const std::string& source) {
   try {
     YAML::Node root = YAML::Load(text);
+    RejectDuplicateKeys(root, source, "");
     return Ctx{source, "", root};
   } catch (const YAML::Exception& e) {
     throw InputError(

@@ -31,6 +31,7 @@ Model MakeModel(const Vehicle& v, const std::string& source) {
   m.diagonal_damping = is_diag(v.linear_damping) && is_diag(v.quadratic_damping);
   m.linear_damping_diag = v.linear_damping.diagonal();
   m.quadratic_damping_diag = v.quadratic_damping.diagonal();
+  for (const ThrusterModel& t : v.thruster_models) m.ideal_thrusters = m.ideal_thrusters && t.IsIdeal();
   return m;
 }
 
@@ -171,22 +172,26 @@ namespace {
 // f of M nu_dot = f, from precomputed trigonometry and rotation (shared by StateDerivative).
 template <typename S>
 Vec6T<S> ForcesFromTrig(const Model& model, const Vec6T<S>& nu, const Vec6T<S>& tau, const Vec3& current_ned,
-                        const EulerTrig<S>& trig, const Mat3T<S>& R) {
+                        const Vec3& current_rate_ned, const EulerTrig<S>& trig, const Mat3T<S>& R) {
   Vec6T<S> forces = tau - RestoringFromTrig<S>(model.vehicle, trig);
-  if (current_ned.isZero()) {
+  const bool steady = current_rate_ned.isZero();
+  if (current_ned.isZero() && steady) {
     // C(nu) is linear in the inertia matrix, so C_RB(nu) nu + C_A(nu) nu = C_M(nu) nu: one
     // product with M instead of two.
     forces -= CoriolisForce<S>(model.M, nu) + ModelDamping<S>(model, nu);
     return forces;
   }
-  // nu_c = [R^T v_c; 0]; for an irrotational current fixed in NED, d/dt(R^T v_c) = -w x (R^T v_c),
-  // so M_A nu_r_dot = M_A nu_dot - M_A nu_c_dot moves M_A nu_c_dot to the force side.
+  // nu_c = [R^T v_c; 0]; d/dt(R^T v_c) = -w x (R^T v_c) + R^T dv_c/dt, the last term zero for a
+  // current fixed in NED; M_A nu_r_dot = M_A nu_dot - M_A nu_c_dot moves M_A nu_c_dot to the force
+  // side.
   const Vec3T<S> w = nu.template tail<3>();
   const Vec3T<S> vc_body = R.transpose() * current_ned.cast<S>();
   Vec6T<S> nu_r = nu;
   nu_r.template head<3>() -= vc_body;
   Vec6T<S> nuc_dot = Vec6T<S>::Zero();
   nuc_dot.template head<3>() = -w.cross(vc_body);
+  // Branch rather than add R^T 0: the constant current's results stay bit for bit what they were.
+  if (!steady) nuc_dot.template head<3>() += R.transpose() * current_rate_ned.cast<S>();
   forces -=
       CoriolisForce<S>(model.M_rb, nu) + CoriolisForce<S>(model.M_a, nu_r) + ModelDamping<S>(model, nu_r);
   forces += model.M_a.cast<S>() * nuc_dot;
@@ -196,22 +201,23 @@ Vec6T<S> ForcesFromTrig(const Model& model, const Vec6T<S>& nu, const Vec6T<S>& 
 
 template <typename S>
 Vec6T<S> GeneralizedForces(const Model& model, const Vec12T<S>& x, const Vec6T<S>& tau,
-                           const Vec3& current_ned) {
+                           const Vec3& current_ned, const Vec3& current_rate_ned) {
   const EulerTrig<S> trig(Vec3T<S>(x.template segment<3>(3)));
-  return ForcesFromTrig<S>(model, Vec6T<S>(x.template tail<6>()), tau, current_ned, trig,
+  return ForcesFromTrig<S>(model, Vec6T<S>(x.template tail<6>()), tau, current_ned, current_rate_ned, trig,
                            RotationFromTrig<S>(trig));
 }
 
 template <typename S>
 Vec12T<S> StateDerivative(const Model& model, const Vec12T<S>& x, const Vec6T<S>& tau,
-                          const Vec3& current_ned) {
+                          const Vec3& current_ned, const Vec3& current_rate_ned) {
   const Vec6T<S> nu = x.template tail<6>();
   const EulerTrig<S> trig(Vec3T<S>(x.template segment<3>(3)));
   const Mat3T<S> R = RotationFromTrig<S>(trig);
   Vec12T<S> xdot;
   xdot.template head<3>() = R * nu.template head<3>();
   xdot.template segment<3>(3) = EulerRateFromTrig<S>(trig) * nu.template tail<3>();
-  xdot.template tail<6>() = model.M_inv.cast<S>() * ForcesFromTrig<S>(model, nu, tau, current_ned, trig, R);
+  xdot.template tail<6>() =
+      model.M_inv.cast<S>() * ForcesFromTrig<S>(model, nu, tau, current_ned, current_rate_ned, trig, R);
   return xdot;
 }
 
@@ -242,8 +248,10 @@ double RestoringPotential(const Vehicle& v, const Vec6& eta) {
   template Mat3T<S> RotationBodyToNed<S>(const Vec3T<S>&);                                             \
   template Mat3T<S> EulerRateTransform<S>(const Vec3T<S>&);                                            \
   template Mat6T<S> KinematicsMatrix<S>(const Vec6T<S>&);                                              \
-  template Vec12T<S> StateDerivative<S>(const Model&, const Vec12T<S>&, const Vec6T<S>&, const Vec3&); \
-  template Vec6T<S> GeneralizedForces<S>(const Model&, const Vec12T<S>&, const Vec6T<S>&, const Vec3&);
+  template Vec12T<S> StateDerivative<S>(const Model&, const Vec12T<S>&, const Vec6T<S>&, const Vec3&,  \
+                                        const Vec3&);                                                  \
+  template Vec6T<S> GeneralizedForces<S>(const Model&, const Vec12T<S>&, const Vec6T<S>&, const Vec3&, \
+                                         const Vec3&);
 
 ROVBENCH_INSTANTIATE(double)
 using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;

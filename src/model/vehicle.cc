@@ -147,6 +147,15 @@ void ValidateVehicle(const Vehicle& v, const std::string& source) {
                        v.command_max_V(i)));
     }
   }
+  if (!v.thruster_models.empty()) {
+    if (static_cast<int>(v.thruster_models.size()) != n) {
+      Fail(source, "thrusters.dynamics",
+           fmt::format("needs {} entries (one per thruster), got {}", n, v.thruster_models.size()));
+    }
+    for (int i = 0; i < n; ++i)
+      ValidateThrusterModel(v.thruster_models[static_cast<std::size_t>(i)], source,
+                            fmt::format("thrusters.dynamics[{}]", i + 1));
+  }
 }
 
 std::vector<std::string> VehicleWarnings(const Vehicle& v, const std::string& source) {

@@ -1,8 +1,10 @@
 #include "rovbench/sim/closed_loop.h"
 
 #include <fmt/format.h>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "rovbench/common/errors.h"
 #include "rovbench/common/random.h"
@@ -10,6 +12,18 @@
 #include "rovbench/sim/plant.h"
 
 namespace rovbench {
+
+const char* ObservationName(Observation o) {
+  switch (o) {
+    case Observation::State:
+      return "state";
+    case Observation::NoisyState:
+      return "noisy_state";
+    case Observation::SensorsEkf:
+      return "sensors+ekf";
+  }
+  return "?";
+}
 
 void ValidateClosedLoopScenario(const ClosedLoopScenario& s, const std::string& source) {
   const std::string at = source.empty() ? "" : source + ": ";
@@ -30,6 +44,19 @@ void ValidateClosedLoopScenario(const ClosedLoopScenario& s, const std::string& 
     throw InputError(at + "noise_std: must be finite and non-negative");
   }
   ValidateEnvironment(s.environment, source.empty() ? "scenario" : source);
+  CheckTetherReach(s.environment, s.initial_state, source.empty() ? "scenario" : source);
+  if (s.observation == Observation::SensorsEkf) {
+    ValidateNavigationSensors(s.sensors, s.control_period_s, at + "observation.sensors");
+    ValidateNavigationFilterOptions(s.filter, at + "observation.filter");
+    if (s.initial_estimate && !s.initial_estimate->allFinite())
+      throw InputError(at + "observation.initial_estimate: contains a non-finite number");
+  }
+  if (!s.fault_priorities.allFinite() || (s.fault_priorities.array() <= 0.0).any())
+    throw InputError(at + "allocation.priorities: must be 6 positive finite numbers [X Y Z K M N]");
+  if (!std::isfinite(s.detection_delay_s) || s.detection_delay_s < 0.0) {
+    throw InputError(fmt::format("{}allocation.detection_delay_s: must be finite and >= 0, got {} [s]", at,
+                                 s.detection_delay_s));
+  }
 }
 
 ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const Allocator& allocator,
@@ -42,6 +69,7 @@ ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const
 void RunClosedLoop(const Model& model, Controller& controller, const Allocator& allocator,
                    const ClosedLoopScenario& sc, ClosedLoopResult* out) {
   ValidateClosedLoopScenario(sc);
+  ValidateFaults(sc.faults, model.vehicle.thruster_count(), "scenario");
   const auto wall0 = std::chrono::steady_clock::now();
   const double Ts = sc.control_period_s;
   const auto N = static_cast<Eigen::Index>(std::floor(sc.duration_s / Ts * (1.0 + 1e-12))) + 1;
@@ -58,16 +86,49 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
   r.tau_unmet.resize(6, N);
 
   NormalGenerator normal(sc.noise_seed);
-  const bool noisy = !sc.noise_std.isZero(0.0);
+  const bool ekf = sc.observation == Observation::SensorsEkf;
+  const bool noisy = !ekf && !sc.noise_std.isZero(0.0);
+  std::optional<SensorSampler> sampler;
+  std::optional<NavigationFilter> filter;
+  Measurements readings;
+  if (ekf) {
+    sampler.emplace(sc.sensors, Ts, sc.noise_seed, "observation.sensors");
+    filter.emplace(model, sc.filter, sc.sensors, "observation.filter");
+    filter->Reset(sc.initial_estimate.value_or(sc.initial_state));
+  }
+  r.estimate.resize(ekf ? 12 : 0, N);
+  r.nees.resize(ekf ? N : 0);
 
   controller.Reset();
   Plant plant(model, sc.environment);
   OdeState x = plant.InitialState(sc.initial_state);
   AllocationResult a;
+  // Faults in time order (a stable sort keeps the file's order for equal times); `applied` and
+  // `known` count those the plant and the allocator have taken so far.
+  std::vector<ThrusterFault> faults = sc.faults;
+  std::stable_sort(faults.begin(), faults.end(),
+                   [](const ThrusterFault& l, const ThrusterFault& r) { return l.at_s < r.at_s; });
+  std::size_t applied = 0, known = 0;
+  std::optional<Allocator> aware;  // the fault-aware allocator, once a fault is known
+  ThrusterHealth health = ThrusterHealth::Healthy(n);
+  r.events.clear();
+  const bool log_thrust = !model.ideal_thrusters || !faults.empty() || !plant.ideal();
+  r.extension_names = plant.ExtensionStateNames();
+  r.extension.resize(plant.layout().extension(), N);
+  r.thrust.resize(log_thrust ? n : 0, N);
+  VecX thrust_now(n);
+  // Samples fall on k Ts up to rounding; a fault at exactly a sample time acts there.
+  const double grid_eps = 1e-9 * Ts;
   Rk4Integrator<> rk4;
   Dopri5Integrator<> dopri(sc.plant_solver.atol, sc.plant_solver.rtol);
   const bool adaptive = sc.plant_solver.kind == SolverKind::Dopri5;
-  const double h = Ts / sc.plant_substeps;
+  // A stiff plant (a tether's axial waves) needs RK4 steps below its stable step: the substeps
+  // grow to the fewest that keep h under 0.95 of it (docs/tether.md).
+  int substeps = sc.plant_substeps;
+  if (std::isfinite(plant.StableStep())) {
+    substeps = std::max(substeps, static_cast<int>(std::ceil(Ts / (0.95 * plant.StableStep()))));
+  }
+  const double h = Ts / substeps;
   double dopri_dt = h;  // each sample restarts DOPRI5 with the step size the last one ended with
   const double eps = 1e-12 * std::max(1.0, sc.duration_s);
   auto check = [&](const OdeState& xs, double ts) { plant.CheckFinite(xs, ts); };
@@ -80,6 +141,35 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
     if (noisy) {
       for (int i = 0; i < 12; ++i) measured(i) += sc.noise_std(i) * normal();
     }
+    if (ekf) {
+      // Sample, update, let the controller read the estimate; the prediction to t_k+1 follows the
+      // allocation, with the wrench the allocator expects the thrusters to give.
+      sampler->Sample(static_cast<long>(k), xk, &readings);
+      filter->Update(readings);
+      measured = filter->state();
+      r.estimate.col(k) = measured;
+      r.nees(k) = filter->Nees(xk);
+    }
+    while (applied < faults.size() && faults[applied].at_s <= t + grid_eps) {
+      const ThrusterFault& f = faults[applied++];
+      plant.ApplyFault(f, x);
+      r.events.push_back(
+          fmt::format("t = {:g} s: thruster {} {}{}", t, f.thruster + 1, FaultKindName(f.kind),
+                      f.kind == ThrusterFault::Kind::Degraded ? fmt::format(" to {:g}", f.factor) : ""));
+    }
+    if (sc.fault_aware && known < applied && faults[known].at_s + sc.detection_delay_s <= t + grid_eps) {
+      plant.Thrust(x, &thrust_now);
+      while (known < applied && faults[known].at_s + sc.detection_delay_s <= t + grid_eps) {
+        const ThrusterFault& f = faults[known++];
+        const bool stuck = f.kind == ThrusterFault::Kind::Stuck;
+        health.effectiveness(f.thruster) = f.kind == ThrusterFault::Kind::Degraded ? f.factor : 0.0;
+        // The allocator of a stuck thruster knows the thrust it is stuck at (from its speed feedback).
+        health.fixed_thrust_N(f.thruster) = stuck ? thrust_now(f.thruster) : 0.0;
+      }
+      aware.emplace(model, allocator.method(), allocator.weights(), health, sc.fault_priorities);
+      r.events.push_back(fmt::format("t = {:g} s: the allocator knows {} fault(s); {}", t, known,
+                                     aware->capability().Describe()));
+    }
     const Reference ref = sc.reference.At(t);
     const Vec6 tau = controller.Update(t, k == 0 ? 0.0 : Ts, measured, ref);
     for (int i = 0; i < 6; ++i) {
@@ -90,10 +180,17 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
                         controller.name(), t, i + 1, tau(i)));
       }
     }
-    allocator.Allocate(tau, &a);
-    controller.OnSaturation(a.unmet);
+    (aware ? *aware : allocator).Allocate(tau, &a);
+    controller.OnAllocation(a);
+    if (ekf) filter->Predict(Ts, a.delivered);
     // Zero-order hold: the commands of sample k drive the plant over [t_k, t_k+1).
     plant.HoldCommands(a.command_V);
+    if (log_thrust) {
+      plant.Thrust(x, &thrust_now);
+      r.thrust.col(k) = thrust_now;
+    }
+    for (int e = 0; e < plant.layout().extension(); ++e)
+      r.extension(e, k) = x[static_cast<std::size_t>(12 + e)];
     r.t(k) = t;
     r.states.col(k) = xk;
     r.commands.col(k) = a.command_V;
@@ -109,7 +206,7 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
       dopri.StateAt(t1, eps, x);
       dopri_dt = std::min(dopri.step_size(), Ts);
     } else {
-      rk4.Steps(plant, x, t, h, sc.plant_substeps);
+      rk4.Steps(plant, x, t, h, substeps);
     }
   }
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

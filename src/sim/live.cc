@@ -154,12 +154,18 @@ void LiveSimulation::Step() {
     command_ = direct_;
   } else {
     allocator_.Allocate(tau, &allocation_);
-    if (controller_) controller_->OnSaturation(allocation_.unmet);
+    if (controller_) controller_->OnAllocation(allocation_);
     command_ = allocation_.command_V;
   }
   plant_.HoldCommands(command_);
   next_ = xs_;  // same size: no allocation
-  rk4_.Step(plant_, next_, t_, h);
+  if (std::isfinite(plant_.StableStep())) {
+    // A tethered plant is stiff: substeps below its stable step (docs/tether.md).
+    const int sub = static_cast<int>(std::ceil(h / (0.95 * plant_.StableStep())));
+    rk4_.Steps(plant_, next_, t_, h / sub, sub);
+  } else {
+    rk4_.Step(plant_, next_, t_, h);
+  }
   for (double v : next_) {
     if (!std::isfinite(v)) {
       throw RunError(

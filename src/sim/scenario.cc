@@ -103,10 +103,25 @@ void ValidateSolverOptions(const SolverOptions& s, const std::string& what, bool
   if (check_rk4_step) positive(s.rk4_step_s, "step_s");
 }
 
+void CheckTetherReach(const Environment& e, const Vec12& x0, const std::string& source) {
+  if (!e.tether) return;
+  const TetherParameters& p = *e.tether;
+  const Mat3 R = RotationBodyToNed<double>(Vec3(x0.segment<3>(3)));
+  const double d = (x0.head<3>() + R * p.attachment_body_m - p.anchor_ned_m).norm();
+  if (d > p.length_m) {
+    throw InputError(
+        fmt::format("{}: tether.length_m: {} m is shorter than the {:.6g} m from the anchor to the "
+                    "vehicle's attachment point at t = 0 (move the anchor or lengthen the tether)",
+                    source, p.length_m, d));
+  }
+}
+
 void ValidateEnvironment(const Environment& e, const std::string& source) {
   if (!e.current_ned_m_s.allFinite()) {
     throw InputError(fmt::format("{}: current_ned_m_s: contains a non-finite number", source));
   }
+  ValidateCurrentVariation(e.current_variation, source);
+  if (e.tether) ValidateTetherParameters(*e.tether, source);
   const Disturbance& d = e.disturbance;
   if (!(d.constant.allFinite() && d.offset.allFinite() && d.amplitude.allFinite() &&
         d.frequency_rad_s.allFinite() && d.phase_rad.allFinite())) {
@@ -159,6 +174,7 @@ void ValidateScenario(const Scenario& s, int n, const std::string& source) {
       throw InputError(fmt::format("{}: inputs: row {}: non-finite thruster command", source, i + 1));
   }
   ValidateEnvironment(s.environment, source);
+  CheckTetherReach(s.environment, s.initial_state, source);
 }
 
 }  // namespace rovbench

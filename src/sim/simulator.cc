@@ -69,6 +69,8 @@ class Recorder {
     r_->t = Eigen::Map<const VecX>(times.data(), n);  // resize() below keeps storage of the same size
     r_->states.resize(12, n);
     r_->commands.resize(model_.vehicle.thruster_count(), n);
+    r_->extension.resize(plant.layout().extension(), n);
+    r_->extension_names = plant.ExtensionStateNames();
   }
   void Record(Eigen::Index k, const OdeState& x) {
     plant_.CheckFinite(x, r_->t(k));
@@ -76,6 +78,8 @@ class Recorder {
     sc_.inputs.At(r_->t(k), &cmd_);
     ThrusterWrench(model_, cmd_, &sat_);
     r_->commands.col(k) = sat_;
+    for (Eigen::Index e = 0; e < r_->extension.rows(); ++e)
+      r_->extension(e, k) = x[static_cast<std::size_t>(12 + e)];
   }
 
  private:
@@ -137,9 +141,11 @@ void Simulate(const Model& model, const Scenario& sc, SimulationResult* out) {
   } else {
     Rk4Integrator<> rk4;
     double t = 0.0;
+    // A stiff plant (a tether) caps the step below its stable step (docs/tether.md).
+    const double rk4_step = std::min(sc.solver.rk4_step_s, 0.95 * plant.StableStep());
     auto advance_to = [&](double stop) {
       if (stop - t <= eps) return;
-      result.steps += rk4.Advance(plant, x, t, stop, sc.solver.rk4_step_s);
+      result.steps += rk4.Advance(plant, x, t, stop, rk4_step);
       t = stop;
       plant.CheckFinite(x, t);
     };

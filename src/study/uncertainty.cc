@@ -23,16 +23,24 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Canonical slots: the order in which parameters are drawn and reported.
 //   0..5 added mass, 6..11 linear damping, 12..17 quadratic damping, 18 current speed,
-//   19 current direction, 20..31 initial state.
+//   19 current direction, 20..31 initial state, 32 thruster time constant, 33 tether length,
+//   34 the Gauss-Markov current speed's time constant. New slots go at the end, so that a
+//   description without them draws what it always drew.
 constexpr int kCurrentSpeedSlot = 18;
 constexpr int kCurrentDirectionSlot = 19;
 constexpr int kInitialStateSlot = 20;
-constexpr int kSlotCount = 32;
+constexpr int kThrusterTimeConstantSlot = 32;
+constexpr int kTetherLengthSlot = 33;
+constexpr int kCurrentTimeConstantSlot = 34;
+constexpr int kSlotCount = 35;
 
 std::string SlotName(int slot) {
   if (slot < kCurrentSpeedSlot) return fmt::format("{}.{}", kGroups[slot / 6], kVelocityNames[slot % 6]);
   if (slot == kCurrentSpeedSlot) return "current.speed_m_s";
   if (slot == kCurrentDirectionSlot) return "current.direction_rad";
+  if (slot == kThrusterTimeConstantSlot) return "thrusters.time_constant_s";
+  if (slot == kTetherLengthSlot) return "tether.length_m";
+  if (slot == kCurrentTimeConstantSlot) return "current.time_constant_s";
   return fmt::format("initial_state.{}", kStateNames[slot - kInitialStateSlot]);
 }
 
@@ -50,6 +58,8 @@ std::string SlotUnit(int slot) {
   }
   if (slot == kCurrentSpeedSlot) return "m/s";
   if (slot == kCurrentDirectionSlot) return "rad";
+  if (slot == kThrusterTimeConstantSlot || slot == kCurrentTimeConstantSlot) return "s";
+  if (slot == kTetherLengthSlot) return "m";
   static constexpr const char* kStateUnits[12] = {"m",   "m",   "m",   "rad",   "rad",   "rad",
                                                   "m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"};
   return kStateUnits[slot - kInitialStateSlot];
@@ -93,8 +103,19 @@ double Nominal(int slot, const Vehicle& v, const ClosedLoopScenario& sc) {
   if (slot < 12) return v.linear_damping(slot - 6, slot - 6);
   if (slot < 18) return v.quadratic_damping(slot - 12, slot - 12);
   const Vec3& c = sc.environment.current_ned_m_s;
-  if (slot == kCurrentSpeedSlot) return std::hypot(c(0), c(1));
-  if (slot == kCurrentDirectionSlot) return std::atan2(c(1), c(0));
+  const CurrentVariation& cv = sc.environment.current_variation;
+  // A Gauss-Markov current's speed and direction are its processes' means.
+  if (slot == kCurrentSpeedSlot) return cv.gauss_markov ? cv.speed.mean : std::hypot(c(0), c(1));
+  if (slot == kCurrentDirectionSlot) return cv.gauss_markov ? cv.direction.mean : std::atan2(c(1), c(0));
+  if (slot == kThrusterTimeConstantSlot) {
+    // The first thruster with a lag; the draw scales every thruster's lag by the same factor.
+    for (const ThrusterModel& m : v.thruster_models) {
+      if (m.HasState()) return m.time_constant_s;
+    }
+    return 0.0;
+  }
+  if (slot == kTetherLengthSlot) return sc.environment.tether ? sc.environment.tether->length_m : 0.0;
+  if (slot == kCurrentTimeConstantSlot) return cv.gauss_markov ? cv.speed.time_constant_s : 0.0;
   return sc.initial_state(slot - kInitialStateSlot);
 }
 
@@ -104,6 +125,9 @@ Target SlotTarget(int slot) {
   if (slot < 18) return Target::QuadraticDamping;
   if (slot == kCurrentSpeedSlot) return Target::CurrentSpeed;
   if (slot == kCurrentDirectionSlot) return Target::CurrentDirection;
+  if (slot == kThrusterTimeConstantSlot) return Target::ThrusterTimeConstant;
+  if (slot == kTetherLengthSlot) return Target::TetherLength;
+  if (slot == kCurrentTimeConstantSlot) return Target::CurrentTimeConstant;
   return Target::InitialState;
 }
 
@@ -167,17 +191,25 @@ std::vector<ResolvedParameter> ResolveUncertainty(const UncertaintySpec& spec, c
       if (slot >= kCurrentSpeedSlot || nominal == 0.0) continue;
       entry = group[static_cast<std::size_t>(slot / 6)];
       if (entry == nullptr) continue;
+    } else if (nominal == 0.0 && (slot == kThrusterTimeConstantSlot || slot == kTetherLengthSlot ||
+                                  slot == kCurrentTimeConstantSlot)) {
+      Fail(*entry, slot == kThrusterTimeConstantSlot ? "the vehicle has no thruster with a time constant "
+                                                       "(thrusters.dynamics: first-order or propeller)"
+                   : slot == kTetherLengthSlot       ? "the scenario has no tether"
+                                                     : "the scenario's current is not Gauss-Markov");
     }
     ResolvedParameter r;
     r.name = SlotName(slot);
     r.unit = SlotUnit(slot);
     r.target = SlotTarget(slot);
-    r.index =
-        slot < kCurrentSpeedSlot ? slot % 6 : (slot >= kInitialStateSlot ? slot - kInitialStateSlot : 0);
+    r.index = slot < kCurrentSpeedSlot                                          ? slot % 6
+              : (slot >= kInitialStateSlot && slot < kThrusterTimeConstantSlot) ? slot - kInitialStateSlot
+                                                                                : 0;
     r.nominal = nominal;
     r.distribution = entry->distribution;
     r.centre = entry->distribution.centre.value_or(nominal);
-    r.lower_bound = slot <= kCurrentSpeedSlot ? 0.0 : -kInf;
+    // Time constants and the tether's length must stay positive; 0 bounds them as for the others.
+    r.lower_bound = slot <= kCurrentSpeedSlot || slot >= kThrusterTimeConstantSlot ? 0.0 : -kInf;
 
     // Messages for an expanded group name the entry too.
     UncertainParameter named = *entry;
@@ -267,10 +299,38 @@ DrawnSample Draw(const std::vector<ResolvedParameter>& parameters, const Vehicle
       case Target::InitialState:
         s.scenario.initial_state(i) = value;
         break;
+      case Target::ThrusterTimeConstant:
+        for (ThrusterModel& m : s.vehicle.thruster_models) {
+          if (m.HasState()) m.time_constant_s *= value / p.nominal;
+        }
+        break;
+      case Target::TetherLength:
+        s.scenario.environment.tether->length_m = value;
+        break;
+      case Target::CurrentTimeConstant:
+        s.scenario.environment.current_variation.speed.time_constant_s = value;
+        break;
     }
   }
   // Only rebuilt when drawn: cos(atan2(...)) would move an untouched nominal current by an ulp.
-  if (current_drawn) {
+  // A drawn tether too short for the anchor's distance is no vehicle to run, like a draw below a
+  // physical bound.
+  if (s.rejection.empty() && s.scenario.environment.tether) {
+    try {
+      CheckTetherReach(s.scenario.environment, s.scenario.initial_state, "draw rejected");
+    } catch (const InputError& e) {
+      s.rejection = e.what();
+    }
+  }
+  if (current_drawn && s.scenario.environment.current_variation.gauss_markov) {
+    // The processes keep their shape about the drawn means: their start moves with the mean.
+    CurrentVariation& cv = s.scenario.environment.current_variation;
+    cv.speed.initial = std::clamp(cv.speed.initial + speed - cv.speed.mean, cv.speed.min, cv.speed.max);
+    cv.speed.mean = std::clamp(speed, cv.speed.min, cv.speed.max);
+    cv.direction.initial =
+        std::clamp(cv.direction.initial + direction - cv.direction.mean, cv.direction.min, cv.direction.max);
+    cv.direction.mean = std::clamp(direction, cv.direction.min, cv.direction.max);
+  } else if (current_drawn) {
     Vec3& c = s.scenario.environment.current_ned_m_s;
     c(0) = speed * std::cos(direction);
     c(1) = speed * std::sin(direction);

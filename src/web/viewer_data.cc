@@ -6,10 +6,14 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <charconv>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "rovbench/common/errors.h"
@@ -62,6 +66,122 @@ ViewerRun FromIdentification(const std::string& path) {
   return run;
 }
 
+// A name PREFIX<digits>_SUFFIX: its index and suffix. The index is 0 (never valid) for a leading
+// zero or a number too large for an int, so that the caller reports the column rather than
+// silently merging `tether01_x` with `tether1_x`. Other names are not PREFIX's columns: false.
+bool SplitIndexed(std::string_view name, std::string_view prefix, int* index, std::string_view* suffix) {
+  if (!name.starts_with(prefix)) return false;
+  const std::string_view rest = name.substr(prefix.size());
+  const std::size_t underscore = rest.find('_');
+  if (underscore == 0 || underscore == std::string_view::npos) return false;
+  const std::string_view digits = rest.substr(0, underscore);
+  if (!std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return std::isdigit(c) != 0; }))
+    return false;
+  int value = 0;
+  const std::from_chars_result parsed = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  *index = (parsed.ec != std::errc() || digits.front() == '0') ? 0 : value;
+  *suffix = rest.substr(underscore + 1);
+  return true;
+}
+
+// The optional columns of a result CSV after its commands, found by name: the writer orders them
+// (extension states, reference, thrust), but other tools that keep the header may not.
+class ExtraColumns {
+ public:
+  ExtraColumns(const std::string& path, const ResultColumns& extra, int first_column)
+      : path_(path), extra_(extra), first_column_(first_column) {}
+
+  // Row of `name` in extra.values, or -1.
+  int Find(std::string_view name) const {
+    const auto it = std::find(extra_.names.begin(), extra_.names.end(), name);
+    return it == extra_.names.end() ? -1 : static_cast<int>(it - extra_.names.begin());
+  }
+
+  // The header is line 1: errors take the reader's FILE:LINE form and name the column.
+  InputError ColumnError(int row, const std::string& what) const {
+    return InputError(fmt::format("{}:1: column {} '{}': {}", path_, first_column_ + row + 1,
+                                  extra_.names[static_cast<std::size_t>(row)], what));
+  }
+  InputError MissingError(const std::string& name, const std::string& what) const {
+    return InputError(fmt::format("{}:1: missing column '{}': {}", path_, name, what));
+  }
+
+  // Records `row` as `slot`, refusing a second column of the same name (the reader allows it).
+  void Claim(int* slot, int row) const {
+    if (*slot >= 0) throw ColumnError(row, fmt::format("repeats column {}", first_column_ + *slot + 1));
+    *slot = row;
+  }
+
+  // n x N actual thrust from F1_N..Fn_N, all of them or none (a partial set would draw some
+  // thrusters' real thrust beside others' command, which reads as a fault); empty when none.
+  MatX ActualThrust(int n_thrusters) const {
+    const std::string every = fmt::format("the thrust columns are F1_N..F{}_N, all or none", n_thrusters);
+    std::vector<int> rows(static_cast<std::size_t>(n_thrusters), -1);
+    bool any = false;
+    for (int row = 0; row < static_cast<int>(extra_.names.size()); ++row) {
+      int index = 0;
+      std::string_view suffix;
+      if (!SplitIndexed(extra_.names[static_cast<std::size_t>(row)], "F", &index, &suffix) || suffix != "N")
+        continue;
+      if (index < 1 || index > n_thrusters) {
+        throw ColumnError(row, fmt::format("the file has {} thrusters; {}", n_thrusters, every));
+      }
+      Claim(&rows[static_cast<std::size_t>(index - 1)], row);
+      any = true;
+    }
+    if (!any) return MatX();
+    MatX thrust(n_thrusters, extra_.values.cols());
+    for (int i = 0; i < n_thrusters; ++i) {
+      const int row = rows[static_cast<std::size_t>(i)];
+      if (row < 0) throw MissingError(fmt::format("F{}_N", i + 1), every);
+      thrust.row(i) = extra_.values.row(row);
+    }
+    return thrust;
+  }
+
+  // 3K x N node positions from tetherK_x, _y, _z for K = 1..K; the velocities _vx, _vy, _vz are
+  // not drawn but must come for every node or none, so that a file cut or merged by hand (a node
+  // or a component lost) is refused rather than drawn as a shorter or bent tether.
+  MatX TetherNodes() const {
+    constexpr std::array<std::string_view, 6> kComponents = {"x", "y", "z", "vx", "vy", "vz"};
+    const std::string every =
+        "a tether has tetherK_x, _y and _z (and _vx, _vy, _vz for every node or none) for K = 1, 2, ...";
+    std::map<int, std::array<int, 6>> nodes;  // index -> row of each component, -1 if absent
+    bool velocities = false;
+    for (int row = 0; row < static_cast<int>(extra_.names.size()); ++row) {
+      int index = 0;
+      std::string_view suffix;
+      if (!SplitIndexed(extra_.names[static_cast<std::size_t>(row)], "tether", &index, &suffix)) continue;
+      const auto c = std::find(kComponents.begin(), kComponents.end(), suffix);
+      if (c == kComponents.end() || index < 1) throw ColumnError(row, every);
+      auto [it, fresh] = nodes.try_emplace(index);
+      if (fresh) it->second.fill(-1);
+      Claim(&it->second[static_cast<std::size_t>(c - kComponents.begin())], row);
+      velocities = velocities || c - kComponents.begin() >= 3;
+    }
+    if (nodes.empty()) return MatX();
+    // std::map is ordered: the last key is K, and every index below it must be there too.
+    const int n_nodes = nodes.rbegin()->first;
+    MatX tether(3 * n_nodes, extra_.values.cols());
+    const std::array<int, 6> none = {-1, -1, -1, -1, -1, -1};
+    for (int k = 1; k <= n_nodes; ++k) {
+      const auto it = nodes.find(k);
+      const std::array<int, 6>& rows = it == nodes.end() ? none : it->second;
+      for (std::size_t c = 0; c < (velocities ? 6u : 3u); ++c) {
+        if (rows[c] < 0) throw MissingError(fmt::format("tether{}_{}", k, kComponents[c]), every);
+      }
+      for (int c = 0; c < 3; ++c)
+        tether.row(3 * (k - 1) + c) = extra_.values.row(rows[static_cast<std::size_t>(c)]);
+    }
+    return tether;
+  }
+
+ private:
+  const std::string& path_;
+  const ResultColumns& extra_;
+  int first_column_;  // 0-based header column of extra's first name
+};
+
 void AppendNumbers(fmt::memory_buffer& out, const auto& row) {
   out.push_back('[');
   for (Eigen::Index k = 0; k < row.size(); ++k) {
@@ -110,12 +230,12 @@ ViewerRun LoadViewerRun(const std::string& path) {
     run.t = r.t;
     run.states = r.states;
     run.commands = r.commands;
+    const ExtraColumns columns(path, extra, 1 + 12 + static_cast<int>(r.commands.rows()));
     // A closed-loop run carries its reference; take it when all six columns are there.
     std::array<int, 6> rows{};
     int found = 0;
     for (std::size_t i = 0; i < kReferenceColumns.size(); ++i) {
-      const auto it = std::find(extra.names.begin(), extra.names.end(), kReferenceColumns[i]);
-      rows[i] = it == extra.names.end() ? -1 : static_cast<int>(it - extra.names.begin());
+      rows[i] = columns.Find(kReferenceColumns[i]);
       found += rows[i] >= 0;
     }
     if (found == 6) {
@@ -124,6 +244,8 @@ ViewerRun LoadViewerRun(const std::string& path) {
       for (int i = 0; i < 6; ++i) run.reference.row(i) = extra.values.row(rows[static_cast<std::size_t>(i)]);
       run.targets = RestingPoses(run.reference);
     }
+    run.thrust = columns.ActualThrust(static_cast<int>(r.commands.rows()));
+    run.tether = columns.TetherNodes();
   }
   run.source = path;
   if (run.t.size() == 0) throw InputError(fmt::format("{}: no samples", path));
@@ -158,8 +280,16 @@ std::string ViewerRunJson(const ViewerRun& run, const Vehicle& vehicle) {
   AppendRows(out, run.states.bottomRows(6));
   key("u");
   AppendRows(out, run.commands);
+  // The file's own thrust includes the thrusters' lag and faults, which f_T * command does not.
+  const Eigen::Index n = run.t.size();
+  if (run.thrust.size() > 0 && (run.thrust.rows() != run.commands.rows() || run.thrust.cols() != n)) {
+    throw std::logic_error("ViewerRunJson: thrust must be n x N like the commands");
+  }
+  if (run.tether.size() > 0 && (run.tether.rows() % 3 != 0 || run.tether.cols() != n)) {
+    throw std::logic_error("ViewerRunJson: tether must be 3K x N");
+  }
   key("thrust");
-  AppendRows(out, MatX(vehicle.thruster_gain * run.commands));
+  AppendRows(out, run.thrust.size() > 0 ? run.thrust : MatX(vehicle.thruster_gain * run.commands));
   key("reference");
   if (run.reference.size() == 0) {
     fmt::format_to(std::back_inserter(out), "null");
@@ -173,6 +303,21 @@ std::string ViewerRunJson(const ViewerRun& run, const Vehicle& vehicle) {
     AppendNumbers(out, run.targets[i]);
   }
   out.push_back(']');
+  if (run.tether.size() > 0) {
+    // Sample-major, unlike the other series: the page draws one sample's nodes as one line.
+    key("tether");
+    out.push_back('[');
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (k > 0) out.push_back(',');
+      out.push_back('[');
+      for (Eigen::Index j = 0; j < run.tether.rows() / 3; ++j) {
+        if (j > 0) out.push_back(',');
+        AppendNumbers(out, run.tether.col(k).segment<3>(3 * j));
+      }
+      out.push_back(']');
+    }
+    out.push_back(']');
+  }
   nlohmann::json names = {{"eta", std::vector<std::string>(kPoseNames, kPoseNames + 6)},
                           {"nu", std::vector<std::string>(kVelocityNames, kVelocityNames + 6)}};
   names["u"] = nlohmann::json::array();

@@ -303,5 +303,83 @@ TEST(ResolveUncertainty, RejectsBadSpecsNamingTheEntry) {
       One("added_mass", Dist(DistributionKind::Normal, SpreadKind::Relative, 2.0)), v, sc));
 }
 
+TEST(Draw, ThrusterLagTetherLengthAndGaussMarkovCurrent) {
+  // The harder plant's parameters (docs/montecarlo.md): thruster lags scale together, a tether's
+  // length is drawn and a draw too short to reach the vehicle is rejected, and a Gauss-Markov
+  // current's mean speed and time constant are drawn.
+  Vehicle v = BenchmarkVehicle();
+  ThrusterModel lag;
+  lag.kind = ThrusterModel::Kind::FirstOrder;
+  lag.time_constant_s = 0.2;
+  v.thruster_models.assign(6, ThrusterModel{});
+  v.thruster_models[1] = lag;
+  lag.time_constant_s = 0.4;
+  v.thruster_models[3] = lag;
+  ClosedLoopScenario sc = BookTask();
+  TetherParameters t;
+  t.length_m = 30.0;
+  t.diameter_m = 0.02;
+  t.wet_weight_N_m = 0.1;
+  t.axial_stiffness_N = 3e5;
+  t.anchor_ned_m = Vec3(-20.0, 0.0, 0.0);  // 20 m from the vehicle's start
+  sc.environment.tether = t;
+  CurrentVariation& cv = sc.environment.current_variation;
+  cv.gauss_markov = true;
+  cv.speed = {
+      .mean = 0.2, .time_constant_s = 60, .noise_intensity = 0.01, .min = 0, .max = 1, .initial = 0.25};
+  cv.direction = {
+      .mean = 0.5, .time_constant_s = 60, .noise_intensity = 0.0, .min = -1, .max = 1, .initial = 0.5};
+  UncertaintySpec spec;
+  spec.parameters = {
+      {"thrusters.time_constant_s", Dist(DistributionKind::Uniform, SpreadKind::Relative, 0.5), ""},
+      {"tether.length_m", Dist(DistributionKind::Uniform, SpreadKind::Relative, 0.5), ""},
+      {"current.time_constant_s", Dist(DistributionKind::Uniform, SpreadKind::Relative, 0.5), ""},
+      {"current.speed_m_s", Dist(DistributionKind::Uniform, SpreadKind::Absolute, 0.1), ""}};
+  const auto params = ResolveUncertainty(spec, v, sc);
+  ASSERT_EQ(params.size(), 4u);
+  // Canonical order: the current first (slot 18), the new parameters after the initial state.
+  EXPECT_EQ(params[0].name, "current.speed_m_s");
+  EXPECT_EQ(params[0].nominal, 0.2);  // the process's mean
+  EXPECT_EQ(params[1].name, "thrusters.time_constant_s");
+  EXPECT_EQ(params[1].nominal, 0.2);  // the first lagging thruster's
+  EXPECT_EQ(params[2].name, "tether.length_m");
+  EXPECT_EQ(params[3].name, "current.time_constant_s");
+  std::mt19937_64 rng(3);
+  int rejected = 0;
+  for (int i = 0; i < 400; ++i) {
+    const DrawnSample s = Draw(params, v, sc, rng);
+    const double f = s.values[1] / 0.2;
+    EXPECT_DOUBLE_EQ(s.vehicle.thruster_models[1].time_constant_s, 0.2 * f);
+    EXPECT_DOUBLE_EQ(s.vehicle.thruster_models[3].time_constant_s, 0.4 * f);
+    EXPECT_EQ(s.vehicle.thruster_models[0].time_constant_s, 0.0);
+    EXPECT_EQ(s.scenario.environment.tether->length_m, s.values[2]);
+    EXPECT_EQ(s.scenario.environment.current_variation.speed.time_constant_s, s.values[3]);
+    EXPECT_EQ(s.scenario.environment.current_variation.speed.mean, s.values[0]);
+    // The start keeps its offset from the mean (0.05 m/s above it).
+    EXPECT_NEAR(s.scenario.environment.current_variation.speed.initial, s.values[0] + 0.05, 1e-15);
+    // Lengths from 15 to 45 m: those under the 20 m reach are rejected, the others are not.
+    const bool short_tether = s.values[2] < 20.0;
+    EXPECT_EQ(!s.rejection.empty(), short_tether) << s.values[2] << ": " << s.rejection;
+    rejected += short_tether ? 1 : 0;
+  }
+  // 1/6 of 400 draws expected (67, standard deviation 7.5): within 4 standard deviations.
+  EXPECT_GT(rejected, 37);
+  EXPECT_LT(rejected, 97);
+  // Naming a parameter the vehicle or scenario lacks is an error.
+  const ClosedLoopScenario plain = BookTask();
+  EXPECT_TRUE(Contains(ErrorOf([&] {
+                         ResolveUncertainty(One("thrusters.time_constant_s",
+                                                Dist(DistributionKind::Uniform, SpreadKind::Relative, 0.1)),
+                                            BenchmarkVehicle(), plain);
+                       }),
+                       "no thruster with a time constant"));
+  EXPECT_TRUE(Contains(ErrorOf([&] {
+                         ResolveUncertainty(One("tether.length_m",
+                                                Dist(DistributionKind::Uniform, SpreadKind::Relative, 0.1)),
+                                            BenchmarkVehicle(), plain);
+                       }),
+                       "no tether"));
+}
+
 }  // namespace
 }  // namespace rovbench

@@ -98,6 +98,96 @@ TEST(LoadViewerRun, NamesTheFileAndLineOfAMalformedResult) {
       Contains(ErrorOf([&] { LoadViewerRun(dir.Path("missing.csv")); }), "missing.csv: no such file"));
 }
 
+// The columns of a tether's K nodes, as the plant names them.
+std::vector<std::string> TetherNames(int nodes) {
+  std::vector<std::string> names;
+  for (int k = 1; k <= nodes; ++k) {
+    for (const char* c : {"x", "y", "z", "vx", "vy", "vz"})
+      names.push_back("tether" + std::to_string(k) + "_" + c);
+  }
+  return names;
+}
+
+TEST(LoadViewerRun, ReadsTheActualThrustAndTheTetherNodes) {
+  // The plant's extension states come first (a first-order thruster's state, a tether of two
+  // nodes), then the reference, then each thruster's actual thrust: what `rovbench control` writes
+  // for a tethered vehicle with thruster models.
+  test::TempDir dir;
+  SimulationResult r = MakeRun(5, 4);
+  r.extension_names = {"thrust1_N"};
+  for (const std::string& name : TetherNames(2)) r.extension_names.push_back(name);
+  r.extension = test::RandomMatrix(13, 5);  // thrust1_N, then 2 x 6 tether states
+  const std::vector<std::string> names = {"x_d",   "y_d",  "z_d",  "phi_d", "theta_d",
+                                          "psi_d", "F1_N", "F2_N", "F3_N",  "F4_N"};
+  const MatX extra = 40.0 * test::RandomMatrix(10, 5);
+  WriteResultCsv(r, dir.Path("tether.csv"), names, extra);
+
+  const ViewerRun run = LoadViewerRun(dir.Path("tether.csv"));
+  EXPECT_EQ(run.kind, "closed-loop");
+  EXPECT_TRUE(Near(run.commands, r.commands, 0.0));  // thrust1_N is not taken for a command
+  EXPECT_TRUE(Near(run.thrust, extra.bottomRows(4), 0.0));
+  ASSERT_EQ(run.tether.rows(), 6);
+  EXPECT_TRUE(Near(run.tether.topRows(3), r.extension.middleRows(1, 3), 0.0));     // node 1: x, y, z
+  EXPECT_TRUE(Near(run.tether.bottomRows(3), r.extension.middleRows(7, 3), 0.0));  // node 2
+
+  const Vehicle v = BenchmarkVehicle();
+  const nlohmann::json j = nlohmann::json::parse(ViewerRunJson(run, v));
+  ASSERT_EQ(j["thrust"].size(), 4u);
+  ASSERT_EQ(j["tether"].size(), 5u);  // one entry per sample
+  for (int k = 0; k < 5; ++k) {
+    for (int i = 0; i < 4; ++i) {
+      // The file's thrust, not f_T * command.
+      EXPECT_NEAR(j["thrust"][i][k].get<double>(), extra(6 + i, k),
+                  5e-7 * std::abs(extra(6 + i, k)) + 1e-300);
+    }
+    ASSERT_EQ(j["tether"][k].size(), 2u);  // K nodes
+    for (int node = 0; node < 2; ++node) {
+      ASSERT_EQ(j["tether"][k][node].size(), 3u);
+      for (int a = 0; a < 3; ++a) {
+        const double want = r.extension(1 + 6 * node + a, k);
+        EXPECT_NEAR(j["tether"][k][node][a].get<double>(), want, 5e-7 * std::abs(want) + 1e-300);
+      }
+    }
+  }
+
+  // Without those columns nothing changes: no thrust or tether read, f_T * command sent, no "tether".
+  WriteResultCsv(MakeRun(5, 4), dir.Path("plain.csv"));
+  const ViewerRun plain = LoadViewerRun(dir.Path("plain.csv"));
+  EXPECT_EQ(plain.thrust.size(), 0);
+  EXPECT_EQ(plain.tether.size(), 0);
+  const nlohmann::json jp = nlohmann::json::parse(ViewerRunJson(plain, v));
+  EXPECT_FALSE(jp.contains("tether"));
+  EXPECT_NEAR(jp["thrust"][2][3].get<double>(), v.thruster_gain * plain.commands(2, 3), 1e-6);
+}
+
+TEST(LoadViewerRun, NamesTheColumnOfAnIncompleteTetherOrThrust) {
+  test::TempDir dir;
+  const SimulationResult r = MakeRun(3, 4);
+  const auto error_of = [&](const std::string& file, const std::vector<std::string>& names) {
+    WriteResultCsv(r, dir.Path(file), names, MatX::Zero(static_cast<Eigen::Index>(names.size()), 3));
+    return ErrorOf([&] { LoadViewerRun(dir.Path(file)); });
+  };
+  // tether1_x, tether1_y without tether1_z.
+  const std::string no_z = error_of("no_z.csv", {"tether1_x", "tether1_y"});
+  EXPECT_TRUE(Contains(no_z, "no_z.csv:1:"));
+  EXPECT_TRUE(Contains(no_z, "'tether1_z'"));
+  // Node 2 missing between 1 and 3.
+  std::vector<std::string> gap = {"tether1_x", "tether1_y", "tether1_z",
+                                  "tether3_x", "tether3_y", "tether3_z"};
+  EXPECT_TRUE(Contains(error_of("gap.csv", gap), "'tether2_x'"));
+  // Velocities on node 1, and on node 2 without vz.
+  std::vector<std::string> half = TetherNames(2);
+  half.pop_back();
+  EXPECT_TRUE(Contains(error_of("half.csv", half), "'tether2_vz'"));
+  EXPECT_TRUE(
+      Contains(error_of("bad_part.csv", {"tether1_x", "tether1_y", "tether1_w"}), "column 20 'tether1_w'"));
+  EXPECT_TRUE(Contains(error_of("twice.csv", {"tether1_x", "tether1_y", "tether1_z", "tether1_x"}),
+                       "column 21 'tether1_x': repeats column 18"));
+  // The thrust comes for every thruster or not at all, numbered within the file's thrusters.
+  EXPECT_TRUE(Contains(error_of("f_missing.csv", {"F1_N", "F2_N", "F4_N"}), "'F3_N'"));
+  EXPECT_TRUE(Contains(error_of("f_extra.csv", {"F1_N", "F2_N", "F3_N", "F4_N", "F5_N"}), "'F5_N'"));
+}
+
 TEST(RestingPoses, FindsTheWaypointsOfAPathThatStopsAtThem) {
   const Vec6 start = Vec6::Zero();
   std::vector<Waypoint> wps(3);
@@ -180,6 +270,7 @@ TEST(ViewerJson, CarriesEverySampleToSevenDigitsAndTheThrust) {
   }
   EXPECT_EQ(j["targets"][0][0], 2.0);
   EXPECT_EQ(j["names"]["u"][5], "u6");
+  EXPECT_FALSE(j.contains("tether"));
   run.reference.resize(0, 0);
   EXPECT_TRUE(nlohmann::json::parse(ViewerRunJson(run, v))["reference"].is_null());
 }

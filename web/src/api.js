@@ -58,6 +58,19 @@ export function checkResult(result) {
     if (!Array.isArray(result.reference) || result.reference.length !== 6) fail('"reference" must hold 6 series or be null');
     result.reference.forEach((s, i) => isNumberArray(s, n) || fail(`"reference[${i}]" does not have ${n} samples`));
   }
+  if (result.tether != null) {
+    // Per sample the same K >= 1 nodes, each [x, y, z] (NED, m): the line's buffer is sized once.
+    const t = result.tether;
+    if (!Array.isArray(t) || t.length !== n) fail(`"tether" must hold ${n} samples or be absent`);
+    const k = Array.isArray(t[0]) ? t[0].length : 0;
+    if (k < 1) fail('"tether[0]" has no nodes');
+    t.forEach((nodes, i) => {
+      if (!Array.isArray(nodes) || nodes.length !== k) fail(`"tether[${i}]" does not have ${k} nodes`);
+      nodes.forEach((p, j) => isNumberArray(p, 3) || fail(`"tether[${i}][${j}]" is not a point [x, y, z]`));
+    });
+  } else {
+    result.tether = null;
+  }
   if (!Array.isArray(result.targets)) result.targets = [];
   for (let i = 1; i < n; i++) if (!(result.t[i] >= result.t[i - 1])) fail(`time goes backwards at sample ${i}`);
   return result;

@@ -15,6 +15,7 @@ const hooks = {
   time: () => NaN,
   pose: () => null,
   seek: () => {},
+  tether: () => null, // replay: { type, parent, visible, points } of the tether line, null without one
   last: () => null,
 };
 window.rovbench = hooks;

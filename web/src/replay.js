@@ -50,7 +50,11 @@ export function startReplay(vehicle, rawResult) {
   if (reference.length) world.setReference(reference);
   const targets = new Float32Array(result.targets.flatMap((p) => p.slice(0, 3)));
   world.setTargets(result.targets);
-  world.setSeabed(extent(path, reference, targets));
+  // A tether sags below the vehicle: the seabed goes below its nodes too.
+  const tetherNodes = result.tether ? new Float32Array(result.tether.flat(2)) : new Float32Array(0);
+  world.setSeabed(extent(path, reference, targets, tetherNodes));
+  // Only a run that has a tether gets the line; others draw exactly as before.
+  const tether = result.tether ? world.makeTether(result.tether[0].length) : null;
 
   const plots = createPlots(
     document.getElementById('plots'),
@@ -63,6 +67,11 @@ export function startReplay(vehicle, rawResult) {
     const s = interpolate(result, t);
     rov.setPose(s.pose);
     rov.setThrust(s.thrust);
+    if (tether) {
+      // The same samples and fraction as the pose, so the last segment ends on the drawn vehicle.
+      const j = Math.min(s.index + 1, result.t.length - 1);
+      tether.set(result.tether[s.index], result.tether[j], s.fraction, s.pose);
+    }
     trail.show(s.index + 1);
     showPose(t, s.pose);
     plots.setTime(t);
@@ -82,6 +91,13 @@ export function startReplay(vehicle, rawResult) {
       time: () => timeline.time,
       pose: () => readNedPose(rov.object),
       seek: (t) => timeline.seek(t),
+      tether: () =>
+        tether && {
+          type: tether.line.type,
+          parent: tether.line.parent?.name,
+          visible: tether.line.visible,
+          points: tether.points(),
+        },
     },
   };
 }

@@ -216,6 +216,39 @@ export function createScene(container) {
     root.add(line);
   };
 
+  /**
+   * A run's tether: a line through its K nodes (NED, numbered from the anchor) that ends at the
+   * vehicle's origin. It lives under root like the ROV, so its points go through the same NED to
+   * three.js matrix as the vehicle's position and the last segment meets the drawn vehicle.
+   */
+  world.makeTether = (nodes) => {
+    const positions = new Float32Array((nodes + 1) * 3);
+    const geometry = new THREE.BufferGeometry();
+    const attribute = new THREE.BufferAttribute(positions, 3).setUsage(THREE.DynamicDrawUsage);
+    geometry.setAttribute('position', attribute);
+    // White: the trail, the reference and the targets already take the yellows and oranges.
+    const line = new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: 0xf4f4f4 }));
+    line.name = 'tether';
+    line.frustumCulled = false; // it moves every frame: a bounding sphere computed once would go stale
+    line.visible = false; // until the first sample is set
+    root.add(line);
+    return {
+      line,
+      /** Nodes linearly between samples a and b ([K][3] each) at fraction f, then `end` (NED). */
+      set(a, b, f, end) {
+        for (let k = 0; k < nodes; k++) {
+          for (let c = 0; c < 3; c++) positions[3 * k + c] = a[k][c] + (b[k][c] - a[k][c]) * f;
+        }
+        positions.set(end.slice(0, 3), 3 * nodes);
+        attribute.needsUpdate = true;
+        line.visible = true;
+        dirty = true;
+      },
+      /** The drawn points, read back from the line's buffer (NED), for the tests. */
+      points: () => Array.from({ length: nodes + 1 }, (_, i) => Array.from(positions.subarray(3 * i, 3 * i + 3))),
+    };
+  };
+
   world.setTargets = (targets) => {
     for (const t of targets) {
       const m = marker(0xff8a5c, world.span);

@@ -177,6 +177,7 @@ test('replay: a closed-loop result is drawn', { timeout: 40_000 }, async () => {
     assert.ok(stats.width > 100 && stats.height > 100, `canvas is ${stats.width}x${stats.height}`);
     assert.ok(stats.colours > 50, `only ${stats.colours} distinct colours: the 3D view looks blank`);
     assert.ok(stats.std > 8, `luminance std ${stats.std.toFixed(2)}: the 3D view looks blank`);
+    assert.equal(await page.evaluate(() => window.rovbench.tether()), null, 'no tether line without tether columns');
     await shot(page, 'replay');
     assert.deepEqual(problems.pageErrors, []);
     assert.deepEqual(problems.consoleErrors, []);
@@ -242,6 +243,75 @@ test('timeline: scrubbing moves the ROV to the data', { timeout: 40_000 }, async
     await page.waitForTimeout(200);
     assert.equal(await page.evaluate(() => window.rovbench.time()), played, 'pause stops the clock');
 
+    assert.deepEqual(problems.pageErrors, []);
+    assert.deepEqual(problems.consoleErrors, []);
+    await page.close();
+  });
+});
+
+/**
+ * The closed-loop run with what a tethered plant with thruster models adds: K = 3 tether nodes
+ * (positions and velocities) on a sagging line from an anchor to the vehicle, and F1_N..Fn_N.
+ */
+function tetherCsv() {
+  const file = path.join(workDir, 'tether_run.csv');
+  const lines = fs.readFileSync(closedLoopCsv(), 'utf8').trim().split('\n');
+  const header = lines[0].split(',');
+  const col = (name) => header.indexOf(name);
+  const thrusters = header.filter((h) => /^u\d+$/.test(h)).length;
+  const K = 3;
+  const anchor = [-5, 1, -3];
+  const extra = [];
+  for (let k = 1; k <= K; k++) for (const c of ['x', 'y', 'z', 'vx', 'vy', 'vz']) extra.push(`tether${k}_${c}`);
+  for (let i = 1; i <= thrusters; i++) extra.push(`F${i}_N`);
+  const rows = lines.slice(1).map((line) => {
+    const cells = line.split(',');
+    const rov = ['x', 'y', 'z'].map((c) => Number(cells[col(c)]));
+    const more = [];
+    for (let k = 1; k <= K; k++) {
+      const s = k / (K + 1);
+      const p = anchor.map((a, c) => a + (rov[c] - a) * s);
+      p[2] += 0.5 * Math.sin(Math.PI * s); // sag
+      more.push(...p, 0, 0, 0);
+    }
+    for (let i = 1; i <= thrusters; i++) more.push(0.3 * Number(cells[col(`u${i}`)]));
+    return [...cells, ...more.map(String)].join(',');
+  });
+  fs.writeFileSync(file, [[...header, ...extra].join(','), ...rows].join('\n') + '\n');
+  return { file, K };
+}
+
+test('replay: a run with tether columns draws the tether to the vehicle', { timeout: 40_000 }, async () => {
+  const { file, K } = tetherCsv();
+  await withServer(['view', file, '--port', '0'], async ({ url }) => {
+    const result = await (await fetch(new URL('api/result', url))).json();
+    const n = result.t.length;
+    assert.equal(result.tether.length, n, 'one tether entry per sample');
+    assert.equal(result.tether[0].length, K, 'K nodes per sample');
+    const { page, problems } = await openPage();
+    await page.goto(url);
+    await waitReady(page);
+    assert.equal(await page.evaluate(() => window.rovbench.error), null);
+
+    const index = Math.floor(n * 0.6);
+    await afterFrame(page, () => page.evaluate((t) => window.rovbench.seek(t), result.t[index]));
+    const tether = await page.evaluate(() => window.rovbench.tether());
+    const pose = await page.evaluate(() => window.rovbench.pose());
+    assert.equal(tether.type, 'Line');
+    assert.equal(tether.parent, 'ned-root', 'in the NED root, as the ROV is');
+    assert.ok(tether.visible);
+    assert.equal(tether.points.length, K + 1, 'the K nodes, then the vehicle');
+    // Float32 buffer and 7-digit JSON: 1e-4 m, as for the pose.
+    for (let k = 0; k < K; k++) {
+      for (let c = 0; c < 3; c++) {
+        const want = result.tether[index][k][c];
+        assert.ok(Math.abs(tether.points[k][c] - want) < 1e-4, `node ${k + 1}[${c}]: drawn ${tether.points[k][c]}, data ${want}`);
+      }
+    }
+    for (let c = 0; c < 3; c++) {
+      assert.ok(Math.abs(tether.points[K][c] - pose[c]) < 1e-4, `the line ends at the drawn ROV (${c})`);
+    }
+    await shot(page, 'replay-tether');
     assert.deepEqual(problems.pageErrors, []);
     assert.deepEqual(problems.consoleErrors, []);
     await page.close();

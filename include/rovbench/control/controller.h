@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "rovbench/control/allocation.h"
 #include "rovbench/model/dynamics.h"
 
 namespace rovbench {
@@ -32,6 +33,12 @@ class Controller {
   /// Called after allocation with the wrench the thrusters could not deliver, so that
   /// integrating controllers can stop winding up. Default: ignored.
   virtual void OnSaturation(const Vec6& /*unmet*/) {}
+  /// Called after each allocation with its whole result; the harness calls this, not OnSaturation.
+  /// The default passes the unmet wrench to OnSaturation. Controllers with integrators override it
+  /// to tell what the limits withheld (unmet - unreachable: stop integrating) from what a fault
+  /// made unreachable (stop integrating only along those directions, ProjectOutWindup), so that
+  /// they neither wind up in a lost degree of freedom nor give up integral action in the others.
+  virtual void OnAllocation(const AllocationResult& a) { OnSaturation(a.unmet); }
   /// One line on the controller's internal health since Reset (solver statistics, faults), for
   /// reports; empty when there is nothing to say.
   virtual std::string Diagnostics() const { return {}; }
@@ -39,5 +46,11 @@ class Controller {
 
 /// Earth-frame pose error eta_d - eta with the three angle errors wrapped to (-pi, pi].
 Vec6 PoseError(const Vec6& eta_d, const Vec6& eta);
+
+/// Directional anti-windup for an integrator state I (6) whose wrench contribution changes by
+/// d tau = G dI (6x6 sensitivity, given as a = G' w for w the unreachable wrench): removes from the
+/// increment `dI` its component along a when that component would push the demand further into the
+/// unreachable direction (a'dI > 0); an increment that unwinds passes. No-op when w = 0.
+void ProjectOutWindup(const Vec6& a, Vec6* dI);
 
 }  // namespace rovbench

@@ -36,8 +36,9 @@ class PdGravityController : public Controller {
 ///   eta_dot_c = eta_d_dot + Kp e + Ki int(e) - Kd (eta_dot - eta_d_dot) ;
 /// the kinematics join the loops: nu_c = J(eta)^-1 eta_dot_c. Inner loop, per body degree of freedom:
 ///   tau = Kv (nu_c - nu)   (no model terms: the book's inner loop is a plain P).
-/// Anti-windup: the integrator stops (conditional integration) while the allocation leaves an unmet
-/// wrench, and the integral term's contribution |Ki int(e)| is clamped to integral_limit.
+/// Anti-windup: the integrator stops (conditional integration) while the limits leave a wrench
+/// unmet; along a direction a thruster fault made unreachable it only stops growing
+/// (ProjectOutWindup); and the integral term's contribution |Ki int(e)| is clamped to integral_limit.
 struct PidPGains {
   Vec6 outer_kp, outer_ki, outer_kd;  ///< [1/s, 1/s^2, -]
   Vec6 inner_kp;                      ///< [N s/m, N m s/rad]
@@ -55,12 +56,14 @@ class PidPController : public Controller {
   void Reset() override;
   Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override;
   void OnSaturation(const Vec6& unmet) override;
+  void OnAllocation(const AllocationResult& a) override;
 
  private:
   const Model* model_;
   PidPGains gains_;
   Vec6 integral_ = Vec6::Zero();
   bool hold_integral_ = false;
+  Vec6 unreachable_ = Vec6::Zero();
 };
 
 /// Vectorial integrator backstepping (Fossen 2011 Ch. 13; docs/model.md, erratum 6):

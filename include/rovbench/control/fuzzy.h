@@ -91,6 +91,9 @@ class FuzzyController : public Controller {
   Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override;
   /// Holds the integral while the allocation leaves a wrench unmet (conditional integration).
   void OnSaturation(const Vec6& unmet) override;
+  /// Stops the integral while the limits leave a wrench unmet; along what a fault made unreachable,
+  /// only its growth (ProjectOutWindup).
+  void OnAllocation(const AllocationResult& a) override;
 
   /// One engine's normalised map: `command` for `error` = error_n and `rate` = rate_n, each clamped to
   /// [-1, 1] as in Update. InputError if `dof` (0..5) has no rule base; RunError as in Update.
@@ -114,6 +117,7 @@ class FuzzyController : public Controller {
   std::array<Dof, 6> dofs_;
   Vec6 integral_ = Vec6::Zero();  ///< int e_body dt [m s, rad s]
   bool hold_integral_ = false;
+  Vec6 unreachable_ = Vec6::Zero();
 };
 
 }  // namespace rovbench

@@ -3,8 +3,10 @@
 //   M_RB nu_dot + M_A nu_r_dot + C_RB(nu) nu + C_A(nu_r) nu_r + D(nu_r) nu_r + g(eta) = tau
 //   eta_dot = J(eta) nu
 //
-// with nu_r = nu - nu_c the velocity relative to a current that is constant in the earth frame
-// (irrotational, so nu_c = [R(eta)^T v_c; 0] and nu_c_dot = [-S(omega) R^T v_c; 0]).
+// with nu_r = nu - nu_c the velocity relative to an irrotational current v_c (NED): nu_c =
+// [R(eta)^T v_c; 0] and nu_c_dot = [-S(omega) R^T v_c + R^T v_c_dot; 0], where v_c_dot is the
+// current's rate of change as the vehicle sees it (zero for a current constant in the earth frame;
+// sim/current.h for time- and depth-varying currents).
 //
 // Functions are templated on the scalar so that the same code gives exact Jacobians through
 // Eigen's AutoDiffScalar; they are instantiated in dynamics.cc for double and for
@@ -32,6 +34,9 @@ struct Model {
   bool diagonal_damping = false;  ///< D_L and D_Q diagonal (the book's case): 6 products, not 72
   Vec6 linear_damping_diag;       ///< diag(D_L) when diagonal_damping
   Vec6 quadratic_damping_diag;    ///< diag(D_Q) when diagonal_damping
+  /// Every thruster ideal (vehicle.thruster_models empty or all ThrusterModel::IsIdeal): thrust is
+  /// thrust_map u_bar, the book's case and the plant's fast path.
+  bool ideal_thrusters = true;
 };
 
 /// Validates the vehicle (throws InputError naming `source`) and precomputes the model.
@@ -80,17 +85,19 @@ Mat6T<S> KinematicsMatrix(const Vec6T<S>& eta);
 
 /// Right-hand side of the full model, x_dot = f(x, tau) (Eq. 1.45 extended with a current):
 ///   x = [eta; nu] (12), tau = body-frame wrench from thrusters and disturbances [N, N m] (6),
-///   current_ned = constant current velocity in the earth frame [m/s] (3).
+///   current_ned = current velocity in the earth frame at the vehicle [m/s] (3),
+///   current_rate_ned = its total time derivative along the vehicle's path [m/s^2] (3; zero for a
+///   current constant in NED).
 /// No singularity check: callers that integrate check cos(theta) against the model's margin.
 template <typename S>
 Vec12T<S> StateDerivative(const Model& model, const Vec12T<S>& x, const Vec6T<S>& tau,
-                          const Vec3& current_ned);
+                          const Vec3& current_ned, const Vec3& current_rate_ned = Vec3::Zero());
 
 /// The generalised forces f of M nu_dot = f [N, N m]: tau - C nu - D nu - g(eta) with the current
 /// terms of StateDerivative. The reduced models take their in-plane rows.
 template <typename S>
 Vec6T<S> GeneralizedForces(const Model& model, const Vec12T<S>& x, const Vec6T<S>& tau,
-                           const Vec3& current_ned);
+                           const Vec3& current_ned, const Vec3& current_rate_ned = Vec3::Zero());
 
 /// Body-frame wrench of the thrusters for commands u_bar [V]: T F_T sat(u_bar) (Sect. 3.7).
 /// Returns the saturated commands through `saturated` (n).

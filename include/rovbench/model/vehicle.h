@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "rovbench/model/thruster.h"
 #include "rovbench/model/types.h"
 
 namespace rovbench {
@@ -47,6 +48,9 @@ struct Vehicle {
   double thruster_gain = 1.0;             ///< f_T: thrust per command volt [N/V] (Sect. 1.3)
   VecX command_min_V;                     ///< lower limit of each thruster command [V] (n)
   VecX command_max_V;                     ///< upper limit of each thruster command [V] (n)
+  /// Each thruster's steady map and dynamics (model/thruster.h): n entries, or empty for the
+  /// book's ideal thrusters (thrust f_T u_bar, instantly).
+  std::vector<ThrusterModel> thruster_models;
 
   int thruster_count() const { return static_cast<int>(thruster_matrix.cols()); }
 };

@@ -2,11 +2,14 @@
 // disturbance wrench), the initial state, the solver and the sampling of the results.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "rovbench/model/types.h"
+#include "rovbench/sim/current.h"
 #include "rovbench/sim/solver.h"
+#include "rovbench/sim/tether.h"
 
 namespace rovbench {
 
@@ -53,10 +56,14 @@ struct Disturbance {
   bool FixedInBody() const { return kind == Kind::None || (kind == Kind::Constant && frame == Frame::Body); }
 };
 
-/// Ocean current (constant in NED, irrotational; Fossen 2011 Sect. 10.3) and disturbance.
+/// Ocean current (irrotational; Fossen 2011 Sect. 10.3) and disturbance.
 struct Environment {
-  Vec3 current_ned_m_s = Vec3::Zero();
+  Vec3 current_ned_m_s = Vec3::Zero();  ///< the constant current in NED [m/s]
+  /// Variation in time and depth (sim/current.h); inactive by default: the constant current.
+  CurrentVariation current_variation;
   Disturbance disturbance;
+  /// A tether from an anchor to the vehicle (sim/tether.h); absent by default.
+  std::optional<TetherParameters> tether;
 };
 
 struct Scenario {
@@ -71,6 +78,11 @@ struct Scenario {
 /// InputError naming `source` for a non-finite current or disturbance, or a disturbance table whose
 /// times do not increase.
 void ValidateEnvironment(const Environment& e, const std::string& source);
+
+/// InputError "source: tether.length_m: ..." when the tether, unstretched, cannot reach from its
+/// anchor to the attachment point of a vehicle at `initial_state`: it would start strained by
+/// more than a cable survives (its length below the distance).
+void CheckTetherReach(const Environment& e, const Vec12& initial_state, const std::string& source);
 
 /// Throws InputError naming `source` when the scenario is inconsistent with a vehicle of
 /// `thruster_count` thrusters (sizes, non-finite numbers, non-increasing times, bad tolerances).

@@ -2,6 +2,9 @@
 // (sim/plant.h) driven by a schedule of thruster commands, integrated by sim/integrator.h.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "rovbench/model/dynamics.h"
 #include "rovbench/sim/plant.h"
 #include "rovbench/sim/scenario.h"
@@ -10,12 +13,14 @@ namespace rovbench {
 
 /// Results on the sample grid t_k = k Ts (k = 0, 1, ...), plus the final time if it is off-grid.
 struct SimulationResult {
-  VecX t;                    ///< sample times [s] (N)
-  MatX states;               ///< 12 x N: [eta; nu] at each sample
-  MatX commands;             ///< n x N: saturated thruster commands [V] at each sample (right-continuous)
-  long rhs_evaluations = 0;  ///< calls of the right-hand side
-  long steps = 0;            ///< solver steps taken
-  double wall_time_s = 0.0;  ///< wall-clock time of the integration
+  VecX t;          ///< sample times [s] (N)
+  MatX states;     ///< 12 x N: [eta; nu] at each sample
+  MatX commands;   ///< n x N: saturated thruster commands [V] at each sample (right-continuous)
+  MatX extension;  ///< the plant's extension states (thruster states) at each sample (e x N)
+  std::vector<std::string> extension_names;  ///< their names (Plant::ExtensionStateNames), e
+  long rhs_evaluations = 0;                  ///< calls of the right-hand side
+  long steps = 0;                            ///< solver steps taken
+  double wall_time_s = 0.0;                  ///< wall-clock time of the integration
 
   int samples() const { return static_cast<int>(t.size()); }
 };

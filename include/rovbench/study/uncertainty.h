@@ -15,6 +15,12 @@
 //   current.direction_rad    the direction the current flows towards, from north towards east [rad]
 //                            (current_ned = speed [cos, sin] in the north-east plane; down kept)
 //   initial_state.x ... initial_state.r  entries of the initial state [m, rad, m/s, rad/s]
+//   thrusters.time_constant_s  the lag of the first thruster with one (thrusters.dynamics); every
+//                              lagging thruster's time constant is scaled by the same factor [s]
+//   tether.length_m            the tether's unstretched length [m] (a scenario with a tether)
+//   current.time_constant_s    a Gauss-Markov current speed's time constant [s]
+// With a Gauss-Markov current, current.speed_m_s and current.direction_rad are its processes'
+// means (the start moves with them).
 //
 // A parameter's value is  centre + spread * d  (absolute)  or  centre * (1 + spread * d)  (relative),
 // where centre is the nominal value (or the spec's `centre`) and d a unit draw:
@@ -84,7 +90,10 @@ struct ResolvedParameter {
     QuadraticDamping,
     CurrentSpeed,
     CurrentDirection,
-    InitialState
+    InitialState,
+    ThrusterTimeConstant,
+    TetherLength,
+    CurrentTimeConstant
   };
   std::string name;  ///< individual name, e.g. "added_mass.u" (a group is expanded)
   std::string unit;  ///< SI unit of the value, e.g. "kg"

@@ -22,14 +22,25 @@ struct ViewerRun {
   MatX commands;              ///< n x N thruster commands [V]
   MatX reference;             ///< 6 x N eta_d(t) of a closed-loop run; empty otherwise
   std::vector<Vec6> targets;  ///< set-points and waypoints to mark
+  /// n x N each thruster's actual thrust [N] (after lag and faults), from a CSV's `F1_N..Fn_N`;
+  /// empty when the file has none (the thrust is then f_T times the command).
+  MatX thrust;
+  /// 3K x N the tether's node positions [m, NED], rows (x, y, z) of node 1 (at the anchor) to K
+  /// (next to the vehicle), from a CSV's `tetherK_x ...` columns; empty when the run has no tether.
+  MatX tether;
 };
 
 /// Reads `path`:
-/// - a result CSV (`t,x,...,r,u1..un[,x_d..psi_d]`, what simulate, control and compare write);
+/// - a result CSV (`t,x,...,r,u1..un[,x_d..psi_d]`, what simulate, control and compare write),
+///   with its optional columns found by name in any order after the commands: the reference
+///   `x_d..psi_d`, the actual thrust `F1_N..Fn_N` (all n or none) and the tether's nodes
+///   `tetherK_x, _y, _z[, _vx, _vy, _vz]` (complete groups for K = 1..K, velocities for all or none);
+///   other columns (`thrustI_N`, `nI_rad_s`) are ignored;
 /// - a result MAT file (t, eout, bout, u as simulate writes them);
 /// - an identification record (`t_s,...`, what experiment writes): the pose and velocity channels
 ///   it has (x_m ... r_rad_s) are shown and the others are zero.
-/// Throws InputError naming the file and line (or variable) when it is none of these or malformed.
+/// Throws InputError naming the file and line (or variable) when it is none of these or malformed,
+/// and the column when the thrust or tether columns are incomplete, repeated or misnumbered.
 ViewerRun LoadViewerRun(const std::string& path);
 
 /// The poses where a reference trajectory (6 x N) stands still (equal, to round-off, on two
@@ -37,8 +48,10 @@ ViewerRun LoadViewerRun(const std::string& path);
 /// waypoints of a path that holds at them.
 std::vector<Vec6> RestingPoses(const MatX& reference);
 
-/// The run as the page's /api/result JSON; thrust = f_T * command for `vehicle`'s gain. Numbers
-/// are printed to 7 significant digits (the page draws in float32).
+/// The run as the page's /api/result JSON; thrust is `run.thrust` when the file had it, else
+/// f_T * command for `vehicle`'s gain; a run with a tether adds `tether`, per sample the K node
+/// positions ([N][K][3], NED m). Numbers are printed to 7 significant digits (the page draws in
+/// float32).
 std::string ViewerRunJson(const ViewerRun& run, const Vehicle& vehicle);
 
 /// Where each thruster sits and pushes, for drawing (body frame, m): the direction is column i of
