@@ -63,6 +63,8 @@ def figures_of(r, t_fault=None):
     }
     if t_fault is not None:
         out[f"position error integrated after {t_fault:g} s [m s]"] = np.sum(err[t >= t_fault]) * dt
+        out[f"peak position error after {t_fault:g} s [m]"] = np.max(err[t >= t_fault])
+        out["T5 command at the end [V]"] = r["u5"][-1]
     return out
 
 

@@ -64,6 +64,8 @@ int Run(const CompareFlags& f) {
   table.task = fmt::format("{}; current N {:g}, E {:g}, D {:g} m/s; {} allocation; {:g} s at {:g} Hz",
                            setup->task, c(0), c(1), c(2), AllocationName(file.allocation), sc.duration_s,
                            1.0 / sc.control_period_s);
+  // What the scenario adds to the book's plant (nothing for the book's settings: the line stays).
+  if (const std::string extra = DescribePlantOptions(model, sc); !extra.empty()) table.task += "; " + extra;
   std::vector<ClosedLoopResult> results(specs.size());
   std::vector<LabelledRun> plotted;
   for (std::size_t i = 0; i < specs.size(); ++i) {

@@ -72,6 +72,8 @@ int Run(const ControlFlags& f) {
     fmt::print("controller  {} ({} allocation, {:g} Hz)\n", label, AllocationName(setup->file.allocation),
                1.0 / sc.control_period_s);
     fmt::print("task        {}\n", setup->task);
+    if (const std::string extra = DescribePlantOptions(model, sc); !extra.empty())
+      fmt::print("plant       {}\n", extra);
     fmt::print("final pose  x {:.4f} m, y {:.4f} m, z {:.4f} m, phi {:.5f}, theta {:.5f}, psi {:.5f} rad\n",
                xf(0), xf(1), xf(2), xf(3), xf(4), xf(5));
     fmt::print("{:<6} {:>10} {:>10} {:>10} {:>10} {:>12} {:>12} {:>10}\n", "dof", "IAE", "ISE", "ITAE",

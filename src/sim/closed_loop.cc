@@ -25,6 +25,37 @@ const char* ObservationName(Observation o) {
   return "?";
 }
 
+std::string DescribePlantOptions(const Model& model, const ClosedLoopScenario& s) {
+  std::vector<std::string> parts;
+  std::vector<std::string> kinds;
+  for (const ThrusterModel& m : model.vehicle.thruster_models) {
+    if (m.IsIdeal()) continue;
+    const std::string k =
+        std::string(ThrusterKindName(m.kind)) + (m.kind == ThrusterModel::Kind::Static ? " map" : "");
+    if (std::find(kinds.begin(), kinds.end(), k) == kinds.end()) kinds.push_back(k);
+  }
+  for (const std::string& k : kinds) parts.push_back(k + " thrusters");
+  for (const ThrusterFault& f : s.faults) {
+    parts.push_back(fmt::format(
+        "T{} {}{} at {:g} s", f.thruster + 1, FaultKindName(f.kind),
+        f.kind == ThrusterFault::Kind::Degraded ? fmt::format(" to {:g}", f.factor) : "", f.at_s));
+  }
+  if (s.fault_aware)
+    parts.push_back(fmt::format("fault-aware allocation, {:g} s detection", s.detection_delay_s));
+  const CurrentVariation& cv = s.environment.current_variation;
+  if (cv.gauss_markov) parts.push_back(fmt::format("Gauss-Markov current (seed {})", cv.seed));
+  if (!cv.profile_depth_m.empty()) parts.push_back("current depth profile");
+  if (s.environment.tether) {
+    parts.push_back(
+        fmt::format("tether {:g} m, {} nodes", s.environment.tether->length_m, s.environment.tether->nodes));
+  }
+  // Noise on the state is the book-era option and stays out of the line (reports unchanged).
+  if (s.observation == Observation::SensorsEkf) parts.push_back("observation sensors+ekf");
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) out += (i == 0 ? "" : "; ") + parts[i];
+  return out;
+}
+
 void ValidateClosedLoopScenario(const ClosedLoopScenario& s, const std::string& source) {
   const std::string at = source.empty() ? "" : source + ": ";
   auto positive = [&](double v, const char* key) {

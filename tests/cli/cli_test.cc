@@ -182,6 +182,40 @@ TEST_F(Cli, ControlRunsTheBooksTaskAndLogsTheReference) {
   EXPECT_GT(fs::file_size(Path("bs.png")), 10000u);
 }
 
+TEST_F(Cli, ControlRunsTheHarderPlantAndWritesItsColumns) {
+  // A thruster fault with fault-aware allocation, on lagging thrusters: the plant line names the
+  // options, the faults are printed, and the CSV has the thruster states and each one's thrust.
+  const std::string src = ROVBENCH_SOURCE_DIR;
+  const CmdResult r =
+      Rovbench("control --scenario " + src + "/scenarios/thruster5_lost.yaml --vehicle " + src +
+               "/vehicles/chin2020_thruster_dynamics.yaml --duration 25 --out " + Path("f.csv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(
+      r.output.find(
+          "plant       first-order thrusters; T5 lost at 20 s; fault-aware allocation, 0.5 s detection"),
+      std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("fault       t = 20 s: thruster 5 lost"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("fault       t = 20.5 s: the allocator knows 1 fault(s); rank 5"),
+            std::string::npos)
+      << r.output;
+  std::ifstream csv(Path("f.csv"));
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(
+      header,
+      "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,u1,u2,u3,u4,u5,u6,thrust1_N,thrust2_N,thrust3_N,thrust4_N,thrust5_N,"
+      "thrust6_N,x_d,y_d,z_d,phi_d,theta_d,psi_d,F1_N,F2_N,F3_N,F4_N,F5_N,F6_N");
+  // A tether too short for its anchor is bad input: exit 2, the file, line and key, no output file.
+  const std::string bad = Write("short.yaml",
+                                "tether:\n  length_m: 5\n  diameter_m: 0.02\n  wet_weight_N_m: 0.1\n"
+                                "  axial_stiffness_N: 3.0e5\n  anchor_ned_m: [-15, 0, -10]\n");
+  const CmdResult b = Rovbench("control --scenario " + bad + " --out " + Path("none.csv"));
+  EXPECT_EQ(b.status, 2) << b.output;
+  EXPECT_NE(b.output.find("short.yaml:2: tether.length_m: 5 m is shorter"), std::string::npos) << b.output;
+  EXPECT_FALSE(fs::exists(Path("none.csv")));
+}
+
 TEST_F(Cli, ControlRunsAScenarioFileAndItsLabelledControllers) {
   const std::string sc = Write("task.yaml", R"(duration_s: 60
 reference:

@@ -89,6 +89,11 @@ struct ClosedLoopResult {
 /// current or disturbance, or negative noise.
 void ValidateClosedLoopScenario(const ClosedLoopScenario& scenario, const std::string& source = "");
 
+/// One line naming what the scenario and vehicle add to the book's plant ("first-order thrusters;
+/// T5 lost at 20 s; fault-aware allocation, 0.5 s detection; Gauss-Markov current; tether 30 m,
+/// 20 nodes; observation sensors+ekf"), for reports; empty for the book's plant.
+std::string DescribePlantOptions(const Model& model, const ClosedLoopScenario& scenario);
+
 /// Runs the loop. Throws RunError naming the time when the controller returns a non-finite
 /// wrench (it never reaches the thrusters), the state becomes non-finite or the Euler kinematics
 /// are singular; InputError for an inconsistent scenario.
