@@ -284,7 +284,12 @@ Allocator::Allocator(const Model& model, AllocationMethod method, const VecX& we
     fixed_ += model.vehicle.thruster_matrix.col(i) * h.fixed_thrust_N(i);
     has_fixed_ = has_fixed_ || h.fixed_thrust_N(i) != 0.0;
     map_.col(i) *= e;
-    if (e == 0.0) lo_(i) = hi_(i) = 0.0;  // a thruster that cannot act is told to do nothing
+    if (e == 0.0) {
+      lo_(i) = hi_(i) = 0.0;  // a thruster that cannot act is told to do nothing
+      disabled_.resize(static_cast<std::size_t>(n), 0);
+      disabled_[static_cast<std::size_t>(i)] = 1;
+      has_disabled_ = true;
+    }
   }
   Build(weights);
 }
@@ -338,7 +343,9 @@ void Allocator::Allocate(const Vec6& tau, AllocationResult* out) const {
   u.resize(inverse_.rows());  // a no-op when the caller reuses `out`: no heap traffic per sample
   // The stuck thrusters' wrench is subtracted only when there is one: results without a fault stay
   // bit for bit (down to the sign of a zero).
-  const Vec6 demand = has_fixed_ ? Vec6(tau - fixed_) : tau;
+  Vec6 shifted;
+  if (has_fixed_) shifted = tau - fixed_;
+  const Vec6& demand = has_fixed_ ? shifted : tau;
   u.noalias() = inverse_ * demand;
   if (!u.allFinite()) {
     // A finite but enormous demand (~1e308) overflows the product to inf - inf = NaN; scaled, it
@@ -368,11 +375,17 @@ void Allocator::Allocate(const Vec6& tau, AllocationResult* out) const {
   } else {
     r.unreachable.setZero();
   }
-  // A thruster held at [0, 0] because it cannot act is not saturated.
-  r.saturated = false;
-  for (Eigen::Index j = 0; j < u.size(); ++j) {
-    if (lo(j) == hi(j) && lo(j) == 0.0 && map_.col(j).isZero(0.0)) continue;
-    r.saturated = r.saturated || u(j) - lo(j) <= kSaturationTolerance || hi(j) - u(j) <= kSaturationTolerance;
+  if (!has_disabled_) {
+    r.saturated =
+        ((u - lo).array() <= kSaturationTolerance).any() || ((hi - u).array() <= kSaturationTolerance).any();
+  } else {
+    // A thruster held at [0, 0] because it cannot act is not saturated.
+    r.saturated = false;
+    for (Eigen::Index j = 0; j < u.size(); ++j) {
+      if (disabled_[static_cast<std::size_t>(j)]) continue;
+      r.saturated =
+          r.saturated || u(j) - lo(j) <= kSaturationTolerance || hi(j) - u(j) <= kSaturationTolerance;
+    }
   }
 }
 

@@ -74,8 +74,9 @@ void ValidateCurrentVariation(const CurrentVariation& c, const std::string& sour
 }
 
 CurrentField::CurrentField(const Vec3& constant_ned, const CurrentVariation& variation)
-    : constant_(constant_ned), v_(variation), normal_(variation.seed) {
+    : constant_(constant_ned), v_(variation) {
   if (!v_.gauss_markov) return;
+  normal_.emplace(v_.seed);
   const double h = v_.step_s;
   auto exact = [h](const GaussMarkovProcess& p, double* decay, double* kick) {
     *decay = std::exp(-h / p.time_constant_s);
@@ -90,7 +91,7 @@ CurrentField::CurrentField(const Vec3& constant_ned, const CurrentVariation& var
 void CurrentField::Extend(std::size_t knots) {
   while (speed_.size() < knots) {
     // Speed first, then direction, knot by knot: the documented order of the draws.
-    const double ns = normal_(), nd = normal_();
+    const double ns = (*normal_)(), nd = (*normal_)();
     const GaussMarkovProcess &s = v_.speed, &d = v_.direction;
     speed_.push_back(std::clamp(s.mean + decay_ * (speed_.back() - s.mean) + kick_ * ns, s.min, s.max));
     direction_.push_back(

@@ -68,10 +68,24 @@ Plant::Plant(const Model& model, const Environment& environment)
       command_(VecX::Zero(model.vehicle.thruster_count())),
       saturated_(VecX::Zero(model.vehicle.thruster_count())),
       current_(environment.current_ned_m_s, environment.current_variation) {
-  const int n = model.vehicle.thruster_count();
+  if (environment.tether) {
+    tether_.emplace(*environment.tether, "scenario");
+    layout_.tether = tether_->state_size();
+    node_current_.assign(static_cast<std::size_t>(tether_->nodes()), Vec3::Zero());
+  }
+  ideal_ = model.ideal_thrusters && !environment.current_variation.Active() && !tether_;
+  // The book's plant allocates nothing beyond its commands (BM_Rk4Step builds a plant per step);
+  // the general path's per-thruster workspace is made when it is first needed.
+  if (!ideal_ || !model.vehicle.thruster_models.empty()) MakeGeneralWorkspace();
+  HoldCommands(command_);
+}
+
+void Plant::MakeGeneralWorkspace() {
+  if (!state_index_.empty()) return;
+  const int n = model_.vehicle.thruster_count();
   state_index_.assign(static_cast<std::size_t>(n), -1);
-  for (int i = 0; i < n && !model.vehicle.thruster_models.empty(); ++i) {
-    if (model.vehicle.thruster_models[static_cast<std::size_t>(i)].HasState()) {
+  for (int i = 0; i < n && !model_.vehicle.thruster_models.empty(); ++i) {
+    if (model_.vehicle.thruster_models[static_cast<std::size_t>(i)].HasState()) {
       state_index_[static_cast<std::size_t>(i)] = layout_.thruster_offset() + layout_.thrusters++;
     }
   }
@@ -80,13 +94,6 @@ Plant::Plant(const Model& model, const Environment& environment)
   stuck_.assign(static_cast<std::size_t>(n), 0);
   stuck_thrust_ = VecX::Zero(n);
   thrust_scratch_ = VecX::Zero(n);
-  if (environment.tether) {
-    tether_.emplace(*environment.tether, "scenario");
-    layout_.tether = tether_->state_size();
-    node_current_.assign(static_cast<std::size_t>(tether_->nodes()), Vec3::Zero());
-  }
-  ideal_ = model.ideal_thrusters && !environment.current_variation.Active() && !tether_;
-  HoldCommands(command_);
 }
 
 OdeState Plant::InitialState(const Vec12& rigid_body) const {
@@ -155,6 +162,7 @@ void Plant::FollowSchedule(const InputSchedule& schedule, double start, double e
 }
 
 void Plant::ApplyFault(const ThrusterFault& f, const OdeState& x) {
+  MakeGeneralWorkspace();
   const auto i = static_cast<std::size_t>(f.thruster);
   if (f.kind == ThrusterFault::Kind::Stuck) {
     ThrustInto(x.data(), &thrust_scratch_);
@@ -186,7 +194,7 @@ void Plant::ThrustInto(const double* x, VecX* out) const {
 }
 
 void Plant::Thrust(const OdeState& x, VecX* thrust_N) const {
-  thrust_N->resize(static_cast<Eigen::Index>(state_index_.size()));
+  thrust_N->resize(model_.vehicle.thruster_count());
   if (ideal_) {
     *thrust_N = model_.vehicle.thruster_gain * saturated_;
     return;

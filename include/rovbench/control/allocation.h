@@ -92,6 +92,8 @@ class Allocator {
   Mat6X map_;                  // T F_T diag(effectiveness)
   Vec6 fixed_ = Vec6::Zero();  // wrench of stuck thrusters
   bool has_fixed_ = false;
+  std::vector<char> disabled_;  // thrusters a fault-aware allocator commands 0 V
+  bool has_disabled_ = false;
   VecX lo_, hi_;                  // limits; [0, 0] for thrusters that cannot act
   MatX unreachable_;              // tau -> the residual no command gives (I - A (S A)^+ S), when rank < 6
   Vec6 priority_ = Vec6::Ones();  // S: residual weights (fault-aware only)

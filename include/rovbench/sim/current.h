@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -75,7 +76,9 @@ class CurrentField {
 
   Vec3 constant_;
   CurrentVariation v_;
-  NormalGenerator normal_;
+  // Seeding std::mt19937_64 fills 312 words (about 0.5 us): only a Gauss-Markov current pays it,
+  // not every plant constructed (BM_Rk4Step builds one per 0.01 s step).
+  std::optional<NormalGenerator> normal_;
   std::vector<double> speed_, direction_;  // knot values
   double decay_ = 0.0;                     // e^{-h/T} of speed, direction
   double decay_dir_ = 0.0;

@@ -122,6 +122,7 @@ class Plant {
 
  private:
   void ThrustInto(const double* x, VecX* out) const;
+  void MakeGeneralWorkspace();
   void SteadyFromSaturated();
 
   const Model& model_;
