@@ -4,7 +4,7 @@
 //   v_c(t, z) = V_c(t) f(z) [cos beta_c(t), sin beta_c(t), 0]   (NED, horizontal)     (1)
 // with
 //   - V_c, beta_c either constant (the earth-fixed current_ned_m_s of the Environment) or each a
-//     first-order Gauss-Markov process (Fossen 2011, Sect. 8.3, Eq. 8.79):
+//     first-order Gauss-Markov process (Fossen 2011, Sect. 8.3):
 //       x_dot = -(x - mean) / T + w,  E[w(t) w(s)] = q^2 delta(t - s),  min <= x <= max,
 //     sampled exactly on knots every step_s seconds (x_{k+1} = mean + e^{-h/T} (x_k - mean) +
 //     q sqrt(T (1 - e^{-2h/T}) / 2) n_k, n_k ~ N(0, 1) from a seeded NormalGenerator, then clipped
@@ -27,7 +27,7 @@
 
 namespace rovbench {
 
-/// A first-order Gauss-Markov process with limits (Fossen 2011 Eq. 8.79, with a mean).
+/// A first-order Gauss-Markov process with limits (Fossen 2011 Sect. 8.3, with a mean).
 struct GaussMarkovProcess {
   double mean = 0.0;             ///< the value it reverts to [m/s or rad]
   double time_constant_s = 1.0;  ///< T > 0 [s]
