@@ -23,7 +23,7 @@ install(FILES ${PROJECT_BINARY_DIR}/rovbenchConfig.cmake ${PROJECT_BINARY_DIR}/r
 
 # Data the libraries and the command line read at run time, under share/rovbench.
 install(DIRECTORY data/fuzzy DESTINATION ${CMAKE_INSTALL_DATADIR}/rovbench)
-install(DIRECTORY vehicles examples scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/rovbench)
+install(DIRECTORY vehicles examples scenarios suites DESTINATION ${CMAKE_INSTALL_DATADIR}/rovbench)
 if(ROVBENCH_BUILD_WEB)
   install(DIRECTORY ${ROVBENCH_WEB_OUT}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rovbench/web)
 endif()
@@ -32,7 +32,7 @@ endif()
 # directory on PYTHONPATH and no build tree.
 if(TARGET rovbench_python)
   set(ROVBENCH_PYTHON_SITE
-    ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages)
+    ${CMAKE_INSTALL_LIBDIR}/python${ROVBENCH_PYTHON_VERSION}/site-packages)
   install(DIRECTORY ${PROJECT_BINARY_DIR}/python/rovbench DESTINATION ${ROVBENCH_PYTHON_SITE}
     PATTERN "__pycache__" EXCLUDE)
   install(DIRECTORY data/fuzzy DESTINATION ${ROVBENCH_PYTHON_SITE}/rovbench/data)

@@ -10,6 +10,7 @@ PACKAGES=(
   libyaml-cpp-dev      # vehicle and scenario files
   libcli11-dev         # command line
   nlohmann-json3-dev   # JSON reports
+  libssl-dev           # SHA-256 content hashes of benchmark suites (libcrypto)
   libfmt-dev           # formatting
   libmatio-dev         # MATLAB .mat output
   libslicot-dev liblapack-dev libblas-dev gfortran   # SLICOT: transmission zeros, minimal realisation

@@ -1,5 +1,6 @@
 # One static library per layer, each depending only on the layers below it:
-#   common <- model <- analysis <- control <- navigation <- sim <- identification, study <- io <- report, web, app
+#   common <- model <- analysis <- control <- navigation <- sim <- identification, study, bridge <- suite
+#   <- io <- report, web, app
 # and rovbench::rovbench, all of them. Public headers are in include/rovbench/<layer>/.
 
 # add_rovbench_layer(NAME SOURCES ... [PUBLIC deps ...] [PRIVATE deps ...]): rovbench::NAME.
@@ -25,6 +26,8 @@ add_subdirectory(navigation)
 add_subdirectory(sim)
 add_subdirectory(identification)
 add_subdirectory(study)
+add_subdirectory(bridge)
+add_subdirectory(suite)
 add_subdirectory(io)
 add_subdirectory(report)
 add_subdirectory(web)

@@ -71,6 +71,7 @@ rovbench_test(test_io
 target_link_libraries(test_io PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO)  # writes book-style MAT files directly
 rovbench_test(test_report
   report/comparison_report_test.cc
+  report/suite_report_test.cc
 )
 target_link_libraries(test_report PRIVATE nlohmann_json::nlohmann_json)
 rovbench_test(test_identification
@@ -85,6 +86,17 @@ rovbench_test(test_study
   study/uncertainty_test.cc
   study/montecarlo_test.cc
 )
+rovbench_test(test_suite suite/suite_test.cc)
+# The bridge layer: controllers in child processes (exec protocol) and a C++ plugin, built as a
+# MODULE the way a user builds one out of tree.
+add_library(rovbench_test_plugin MODULE bridge/test_plugin.cc)
+target_link_libraries(rovbench_test_plugin PRIVATE rovbench::control)
+rovbench_test(test_bridge
+  bridge/exec_controller_test.cc
+  bridge/plugin_test.cc
+)
+target_compile_definitions(test_bridge PRIVATE ROVBENCH_TEST_PLUGIN="$<TARGET_FILE:rovbench_test_plugin>")
+add_dependencies(test_bridge rovbench_test_plugin)
 rovbench_test(test_app
   app/requests_test.cc
 )
@@ -94,7 +106,13 @@ rovbench_test(test_web
   web/live_protocol_test.cc
 )
 target_link_libraries(test_web PRIVATE Boost::headers Threads::Threads nlohmann_json::nlohmann_json)
-rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc cli/identify_test.cc cli/web_cli_test.cc cli/montecarlo_cli_test.cc)
+rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc cli/identify_test.cc cli/web_cli_test.cc cli/montecarlo_cli_test.cc
+  cli/suite_cli_test.cc)
+# --python runs the Python package of the build tree: the CLI tests of it need the module built.
+if(ROVBENCH_BUILD_PYTHON AND NOT ROVBENCH_SANITIZE)
+  add_dependencies(test_cli rovbench_python)
+  target_compile_definitions(test_cli PRIVATE ROVBENCH_TEST_PYTHON=1)
+endif()
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
 add_dependencies(test_cli rovbench)
 

@@ -14,6 +14,8 @@ add_executable(rovbench
   cmd_live.cc
   web_util.cc
   cmd_montecarlo.cc
+  cmd_suite.cc
+  external_flags.cc
 )
 # build/<preset>/rovbench, where the README, make demo and the tests look for it.
 set_target_properties(rovbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

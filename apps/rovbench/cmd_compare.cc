@@ -5,12 +5,14 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cli_util.h"
 #include "closed_loop_setup.h"
 #include "commands.h"
+#include "external_flags.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
 #include "rovbench/io/atomic_file.h"
@@ -23,6 +25,7 @@ namespace {
 
 struct CompareFlags {
   ClosedLoopFlags loop;
+  ExternalFlags external;
   std::string controllers, format = "text", out, plot;
   bool quiet = false;
 };
@@ -34,7 +37,10 @@ int Run(const CompareFlags& f) {
   const Model& model = setup->model;
   const ControlScenario& file = setup->file;
 
-  // The controllers: --controllers, else the scenario's list, else every type with its defaults.
+  // Plugins first: --controllers may name their types.
+  const std::optional<ControllerSpec> external = LoadExternal(f.external);
+  // The controllers: --controllers, else the scenario's list, else every type with its defaults; an
+  // --exec or --python controller joins them last.
   std::vector<ControllerSpec> specs;
   if (!f.controllers.empty()) {
     for (const std::string& name : SplitNames(f.controllers, "--controllers"))
@@ -44,6 +50,7 @@ int Run(const CompareFlags& f) {
   } else {
     for (const std::string& type : ControllerTypes()) specs.push_back(ResolveController(file, type, ""));
   }
+  if (external) specs.push_back(*external);
   std::vector<std::string> labels;
   for (const ControllerSpec& s : specs) {
     const std::string label = ControllerLabel(s);
@@ -119,6 +126,7 @@ Action AddCompare(CLI::App& app) {
                 fmt::format("Comma-separated types ({}) or labels from the scenario; default: the scenario's "
                             "list, else every type",
                             fmt::join(ControllerTypes(), ", ")));
+  AddExternalFlags(c, &f->external);
   c->add_option("--format", f->format, "text (default), markdown, csv, json");
   c->add_option("--out", f->out, "Also write the table to this file");
   c->add_option("--plot", f->plot, "PNG with every run overlaid (positions, velocities, effort)");

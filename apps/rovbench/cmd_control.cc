@@ -5,12 +5,14 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cli_util.h"
 #include "closed_loop_setup.h"
 #include "commands.h"
+#include "external_flags.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
 #include "rovbench/io/results.h"
@@ -24,6 +26,7 @@ namespace {
 
 struct ControlFlags {
   ClosedLoopFlags loop;
+  ExternalFlags external;
   std::string controller = "pid-p", preset, out, plot;
   bool quiet = false;
 };
@@ -36,7 +39,8 @@ int Run(const ControlFlags& f) {
   const auto setup = BuildClosedLoopSetup(f.loop);
   const Model& model = setup->model;
   const ClosedLoopScenario& sc = setup->file.scenario;
-  const ControllerSpec spec = ResolveController(setup->file, f.controller, f.preset);
+  const std::optional<ControllerSpec> external = LoadExternal(f.external);
+  const ControllerSpec spec = external ? *external : ResolveController(setup->file, f.controller, f.preset);
   const auto controller = MakeController(spec, model);
   const Allocator allocator(model, setup->file.allocation, setup->file.allocation_weights);
   const ClosedLoopResult r = RunClosedLoop(model, *controller, allocator, sc);
@@ -47,20 +51,7 @@ int Run(const ControlFlags& f) {
   log.t = r.t;
   log.states = r.states;
   log.commands = r.commands;
-  if (!f.out.empty()) {
-    // The book's plant writes what it always did; thruster models and faults add each thruster's
-    // thrust and the plant's extension states.
-    std::vector<std::string> names = {"x_d", "y_d", "z_d", "phi_d", "theta_d", "psi_d"};
-    MatX extra = r.reference;
-    log.extension = r.extension;
-    log.extension_names = r.extension_names;
-    if (r.thrust.rows() > 0) {
-      for (Eigen::Index i = 0; i < r.thrust.rows(); ++i) names.push_back(fmt::format("F{}_N", i + 1));
-      extra.resize(6 + r.thrust.rows(), r.samples());
-      extra << r.reference, r.thrust;
-    }
-    WriteResultCsv(log, f.out, names, extra);
-  }
+  if (!f.out.empty()) WriteClosedLoopCsv(r, f.out);
   if (!f.plot.empty()) {
     MatX overlay = MatX::Constant(12, r.samples(), std::numeric_limits<double>::quiet_NaN());
     overlay.topRows(6) = r.reference;
@@ -116,6 +107,7 @@ Action AddControl(CLI::App& app) {
   c->add_option(
       "--preset", f->preset,
       fmt::format("Gain preset, the first the default ({}); see docs/control.md", fmt::join(presets, "; ")));
+  AddExternalFlags(c, &f->external);
   c->add_option("--out", f->out, "CSV: t, 12 states, commands, then x_d, ..., psi_d");
   c->add_option("--plot", f->plot, "PNG of positions and velocities with the reference");
   c->add_flag("--quiet", f->quiet, "Print nothing on success");

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -18,6 +19,7 @@
 #include "cli_util.h"
 #include "closed_loop_setup.h"
 #include "commands.h"
+#include "external_flags.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
 #include "rovbench/io/uncertainty_yaml.h"
@@ -30,6 +32,7 @@ namespace {
 
 struct MonteCarloFlags {
   ClosedLoopFlags loop;
+  ExternalFlags external;
   std::string uncertainty, controllers, out, design = "nominal";
   long samples = 100;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -108,7 +111,10 @@ int Run(const MonteCarloFlags& f) {
   o.scenario = file.scenario;
   o.design = f.design == "drawn" ? ControllerDesign::Drawn : ControllerDesign::Nominal;
   if (!f.uncertainty.empty()) o.uncertainty = LoadUncertainty(f.uncertainty);
-  // The controllers: --controllers, else the scenario's list, else the tuned PID-P.
+  // Plugins first: --controllers may name their types.
+  const std::optional<ControllerSpec> external = LoadExternal(f.external);
+  // The controllers: --controllers, else the scenario's list, else the tuned PID-P (unless an
+  // --exec or --python controller is given: it joins the list, or is the study's only one).
   o.controllers.clear();
   if (!f.controllers.empty()) {
     for (const std::string& name : SplitNames(f.controllers, "--controllers")) {
@@ -123,9 +129,10 @@ int Run(const MonteCarloFlags& f) {
     }
   } else if (!file.controllers.empty()) {
     o.controllers = file.controllers;
-  } else {
+  } else if (!external) {
     o.controllers.push_back(ControllerSpec{});
   }
+  if (external) o.controllers.push_back(*external);
   std::vector<std::string> labels;
   for (const ControllerSpec& s : o.controllers) {
     const std::string label = ControllerLabel(s);
@@ -202,6 +209,7 @@ Action AddMonteCarlo(CLI::App& app) {
                 fmt::format("Comma-separated types ({}) or labels from the scenario; default: the scenario's "
                             "list, else pid-p",
                             fmt::join(ControllerTypes(), ", ")));
+  AddExternalFlags(c, &f->external);
   c->add_option("--threads", f->threads,
                 "Worker threads (default: the hardware's); results do not depend on it");
   c->add_option("--seed", f->seed, "Study seed (1); sample i uses SplitMix64(seed, i)");

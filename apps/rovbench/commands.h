@@ -19,5 +19,6 @@ Action AddIdentify(CLI::App& app);
 Action AddView(CLI::App& app);
 Action AddLive(CLI::App& app);
 Action AddMonteCarlo(CLI::App& app);
+Action AddSuite(CLI::App& app);
 
 }  // namespace rovbench::cli

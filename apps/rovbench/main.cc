@@ -28,20 +28,23 @@ int main(int argc, char** argv) {
   const auto view_action = rovbench::cli::AddView(app);
   const auto live_action = rovbench::cli::AddLive(app);
   const auto montecarlo_action = rovbench::cli::AddMonteCarlo(app);
+  const auto suite_action = rovbench::cli::AddSuite(app);
   // CLI11 would only say "a subcommand is required"; name the word it did not know.
   if (argc > 1 && argv[1][0] != '-') {
     const std::string sub = argv[1];
     if (sub != "simulate" && sub != "vehicle" && sub != "analyze" && sub != "control" && sub != "compare" &&
-        sub != "experiment" && sub != "identify" && sub != "view" && sub != "live" && sub != "montecarlo") {
+        sub != "experiment" && sub != "identify" && sub != "view" && sub != "live" && sub != "montecarlo" &&
+        sub != "suite") {
       fmt::print(stderr,
                  "rovbench: error: unknown subcommand '{}' (expected simulate, analyze, control, compare, "
-                 "experiment, identify, view, live, montecarlo or vehicle; see --help)\n",
+                 "experiment, identify, view, live, montecarlo, suite or vehicle; see --help)\n",
                  sub);
       return 2;
     }
   }
   // The same for the kind of experiment or identification, which CLI11 would also leave unnamed.
-  if (argc > 1 && (std::string(argv[1]) == "experiment" || std::string(argv[1]) == "identify")) {
+  if (argc > 1 && (std::string(argv[1]) == "experiment" || std::string(argv[1]) == "identify" ||
+                   std::string(argv[1]) == "suite")) {
     const CLI::App* cmd = app.get_subcommand(argv[1]);
     std::vector<std::string> kinds;
     for (const CLI::App* k : cmd->get_subcommands({})) kinds.push_back(k->get_name());
@@ -69,6 +72,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("view")) return view_action();
     if (app.got_subcommand("live")) return live_action();
     if (app.got_subcommand("montecarlo")) return montecarlo_action();
+    if (app.got_subcommand("suite")) return suite_action();
     return 2;
   } catch (const rovbench::InputError& e) {
     fmt::print(stderr, "rovbench: error: {}\n", e.what());

@@ -1,8 +1,9 @@
 """rovbench: the 6-DOF benchmark ROV of Chin & Lau (2020) from Python.
 
-The compiled extension ``rovbench._rovbench`` (python/src/) holds everything; this
-package re-exports it so that ``import rovbench`` is the one name users see, and pure-Python
-helpers can live beside it later. Module layout, units and errors: docs/python.md.
+The compiled extension ``rovbench._rovbench`` (python/src/) holds the library; this
+package re-exports it so that ``import rovbench`` is the one name users see, beside the pure-Python
+parts: ``Controller`` and ``Reference`` (controller.py), the exec-protocol shim (exec_shim.py) and
+the Dask helpers (dask.py). Module layout, units and errors: docs/python.md.
 """
 
 import os as _os
@@ -15,5 +16,6 @@ if not _os.environ.get("ROVBENCH_FUZZY_DIR") and _os.path.isfile(_os.path.join(_
 
 from ._rovbench import *  # noqa: F401,F403,E402  (the public API is the extension's)
 from ._rovbench import __doc__ as _extension_doc  # noqa: E402
+from .controller import Controller, Reference  # noqa: E402,F401  (controllers written in Python)
 
 __doc__ = (__doc__ or "") + "\n" + (_extension_doc or "")

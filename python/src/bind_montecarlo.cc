@@ -8,6 +8,7 @@
 
 #include "bindings.h"
 #include "convert.h"
+#include "python_controller.h"
 #include "rovbench/app/requests.h"
 #include "rovbench/control/factory.h"
 #include "rovbench/io/scenario_yaml.h"
@@ -23,7 +24,7 @@ namespace {
 
 // rovbench.montecarlo: samples [first, last) of a study as arrays. The study is described by text or
 // files the caller names, so that a Dask worker can be handed the same arguments and rebuild it.
-py::dict MonteCarloPy(long samples, const std::vector<std::string>& controllers, std::uint64_t seed,
+py::dict MonteCarloPy(long samples, const std::vector<py::object>& controllers, std::uint64_t seed,
                       int threads, long first, const std::optional<long>& last, const py::object& vehicle_arg,
                       const std::optional<fs::path>& scenario,
                       const std::optional<std::string>& scenario_yaml,
@@ -51,12 +52,16 @@ py::dict MonteCarloPy(long samples, const std::vector<std::string>& controllers,
   if (uncertainty) o.uncertainty = LoadUncertainty(Str(*uncertainty));
   if (uncertainty_yaml) o.uncertainty = UncertaintyFromYaml(*uncertainty_yaml, "uncertainty_yaml");
   o.design = ParseControllerDesign(design, "montecarlo: design");
-  // A label of the scenario's controllers, else a controller type (as the CLI's --controllers).
+  // A label of the scenario's controllers, else a controller type (as the CLI's --controllers), or
+  // a Python controller's class: each sample's run makes its own instance.
   const ArgNames names{[](const std::string&) { return std::string("montecarlo: controllers"); },
                        "montecarlo"};
   o.controllers.clear();
-  for (const std::string& name : controllers)
-    o.controllers.push_back(ResolveController(file, name, "", names));
+  for (const py::object& c : controllers) {
+    o.controllers.push_back(py::isinstance<py::str>(c)
+                                ? ResolveController(file, c.cast<std::string>(), "", names)
+                                : PythonControllerSpec(c, "", false, names("controllers")));
+  }
   MonteCarloResult r;
   {
     py::gil_scoped_release release;
@@ -128,7 +133,10 @@ controller on it in closed loop. Sample i uses the seed SampleSeed(seed, i) only
 the same bit for bit for any `threads` and any split into ranges: rovbench.dask runs chunks of one
 study on a cluster and joins them.
 
-controllers: controller types or labels of the scenario's controllers (default ['pid-p']).
+controllers: controller types or labels of the scenario's controllers (default ['pid-p']), or
+controllers written in Python given by their class (a rovbench.Controller subclass) or a factory
+taking no arguments: every run makes a fresh instance, so an instance is an InputError. Python
+controllers take the GIL at every update, so with threads > 1 their runs take turns.
 vehicle: a Vehicle, a file path or None (the benchmark). scenario / scenario_yaml: a closed-loop
 scenario file or its text (default the book's x_d = y_d = 2 m task, 300 s at 100 Hz).
 uncertainty / uncertainty_yaml: the uncertainty file or its text (default +-30 % uniform on every

@@ -12,6 +12,7 @@
 
 #include "bindings.h"
 #include "convert.h"
+#include "python_controller.h"
 #include "rovbench/app/requests.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/control/allocation.h"
@@ -62,7 +63,10 @@ integrated by RK4.
 
 Arguments (all optional; keywords override the scenario file):
   controller        a type ('pid-p', 'pd-gravity', 'backstepping', 'backstepping-book', 'mpc',
-                    'mpc-central', 'fuzzy': controller_types()) or a label of the scenario's controllers
+                    'mpc-central', 'fuzzy': controller_types()), a label of the scenario's controllers,
+                    or a controller written in Python: a rovbench.Controller subclass (a fresh
+                    instance per run), an instance (used as it is) or a factory taking no arguments
+                    (then no preset or gains; the label defaults to its `name`)
   preset            a gain preset of the type (controller_presets(type)); '' for the default
   gains             {gain name: value or 6 values} replacing the preset's (controller_gain_names(type))
   label             the run's name ('' : type, or type:preset)
@@ -194,7 +198,7 @@ std::vector<Waypoint> WaypointsArg(const py::list& list) {
   return wps;
 }
 
-py::dict RunClosedLoopPy(const std::string& controller, const std::string& preset,
+py::dict RunClosedLoopPy(const py::object& controller, const std::string& preset,
                          const std::optional<py::dict>& gains, const std::string& label,
                          const py::object& vehicle_arg, const std::optional<fs::path>& scenario,
                          const py::object& target, bool decoupled, const std::optional<py::list>& waypoints,
@@ -233,8 +237,17 @@ py::dict RunClosedLoopPy(const std::string& controller, const std::string& prese
   const auto setup = BuildClosedLoopSetup(r, names);
   ShowWarnings(setup->warnings);
 
-  ControllerSpec spec = ResolveController(setup->file, controller, preset, names);
-  if (!label.empty()) spec.label = label;
+  ControllerSpec spec;
+  if (!py::isinstance<py::str>(controller)) {
+    // Its parameters are its constructor's: the presets and gains are the built-in types'.
+    if (!preset.empty())
+      names.Fail("preset", "applies to the built-in controller types, not a Python controller");
+    if (gains) names.Fail("gains", "apply to the built-in controller types, not a Python controller");
+    spec = PythonControllerSpec(controller, label, true, names("controller"));
+  } else {
+    spec = ResolveController(setup->file, controller.cast<std::string>(), preset, names);
+    if (!label.empty()) spec.label = label;
+  }
   if (gains) {
     for (const auto& [key, value] : *gains) {
       // One number (also a numpy scalar) for every degree of freedom, or a sequence of 1 or 6.

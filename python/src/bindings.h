@@ -19,5 +19,7 @@ void BindIdentification(pybind11::module_& m);
 void BindMat(pybind11::module_& m);
 /// montecarlo, sample_seed (bind_montecarlo.cc).
 void BindMonteCarlo(pybind11::module_& m);
+/// suite_list, suite_run: the benchmark suite (bind_suite.cc).
+void BindSuite(pybind11::module_& m);
 
 }  // namespace rovbench::python

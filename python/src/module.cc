@@ -60,4 +60,5 @@ PYBIND11_MODULE(_rovbench, m) {
   python::BindIdentification(m);
   python::BindMat(m);
   python::BindMonteCarlo(m);
+  python::BindSuite(m);
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "kinematics.h"
@@ -18,6 +19,10 @@ namespace {
 using control_detail::KinematicsInverse;
 
 }  // namespace
+
+VecX Controller::UpdateCommands(double, double, const Vec12&, const Reference&) {
+  throw std::logic_error("controller '" + name() + "' returns a wrench, not thruster commands");
+}
 
 Vec6 PoseError(const Vec6& eta_d, const Vec6& eta) {
   Vec6 e = eta_d - eta;

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
+#include <mutex>
+#include <shared_mutex>
 #include <utility>
 
 #include "rovbench/common/errors.h"
@@ -75,16 +77,80 @@ struct BackSlots {
   std::vector<GainSlot> slots() { return {{"k1", "1/s", &g.k1}, {"k2", "N s/m, N m s/rad", &g.k2}}; }
 };
 
-const std::vector<std::string>& Types() {
+const std::vector<std::string>& BuiltInTypes() {
   static const std::vector<std::string> t{"pid-p", "pd-gravity",  "backstepping", "backstepping-book",
                                           "mpc",   "mpc-central", "fuzzy"};
   return t;
 }
 
+bool IsBuiltIn(const std::string& type) {
+  return std::find(BuiltInTypes().begin(), BuiltInTypes().end(), type) != BuiltInTypes().end();
+}
+
+// The registered types. Registration is rare (start-up, a plugin load) and lookups come from worker
+// threads, hence a shared mutex; entries are shared_ptr so that a lookup's result outlives an
+// unregistration that races with it.
+struct Registry {
+  std::shared_mutex mutex;
+  std::vector<std::shared_ptr<const ControllerType>> types;
+};
+Registry& TheRegistry() {
+  static Registry r;
+  return r;
+}
+
+std::shared_ptr<const ControllerType> FindRegistered(const std::string& name) {
+  Registry& r = TheRegistry();
+  std::shared_lock lock(r.mutex);
+  for (const auto& t : r.types)
+    if (t->name == name) return t;
+  return nullptr;
+}
+
+std::vector<std::string> Types() {
+  std::vector<std::string> out = BuiltInTypes();
+  Registry& r = TheRegistry();
+  std::shared_lock lock(r.mutex);
+  for (const auto& t : r.types) out.push_back(t->name);
+  return out;
+}
+
 void RequireType(const std::string& type) {
-  if (std::find(Types().begin(), Types().end(), type) == Types().end()) {
+  if (!IsBuiltIn(type) && FindRegistered(type) == nullptr) {
     throw InputError(fmt::format("unknown controller '{}' (known: {})", type, fmt::join(Types(), ", ")));
   }
+}
+
+// The external type a spec means: its own, or the registered one of its name (null: built-in).
+std::shared_ptr<const ControllerType> External(const ControllerSpec& spec) {
+  if (spec.custom) return spec.custom;
+  if (IsBuiltIn(spec.type)) return nullptr;
+  RequireType(spec.type);
+  return FindRegistered(spec.type);
+}
+
+void CheckExternalGain(const ControllerType& t, const std::string& gain, const VecX& value) {
+  const auto it =
+      std::find_if(t.gains.begin(), t.gains.end(), [&](const ControllerGain& g) { return g.name == gain; });
+  if (it == t.gains.end()) {
+    std::vector<std::string> names;
+    for (const ControllerGain& g : t.gains) names.push_back(g.name);
+    throw InputError(
+        fmt::format("unknown gain '{}' for controller '{}' (known: {})", gain, t.name,
+                    names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, ", "))));
+  }
+  if (!value.allFinite())
+    throw InputError(fmt::format("gain '{}' of controller '{}': must be finite", gain, t.name));
+  if (value.size() != 1 && !(it->size == 6 && value.size() == 6)) {
+    throw InputError(fmt::format("gain '{}' of controller '{}': takes {}, got {}", gain, t.name,
+                                 it->size == 6 ? "1 number (every degree of freedom) or 6" : "one number",
+                                 value.size()));
+  }
+}
+
+std::vector<std::string> PresetsOf(const ControllerSpec& spec) {
+  if (const auto ext = External(spec)) return ext->presets;
+  return ControllerPresets(spec.type);
 }
 
 // Calls f with the slot table of a default-valued gain struct of `type` (a local, so that checking
@@ -156,7 +222,7 @@ void Assign(const std::string& type, std::vector<GainSlot> slots, const std::str
 }
 
 std::string Preset(const ControllerSpec& spec) {
-  const std::vector<std::string> presets = ControllerPresets(spec.type);
+  const std::vector<std::string> presets = PresetsOf(spec);
   if (spec.preset.empty() || spec.preset == "default") return presets.front();
   if (std::find(presets.begin(), presets.end(), spec.preset) == presets.end()) {
     throw InputError(fmt::format("unknown preset '{}' for controller '{}' (known: {})", spec.preset,
@@ -174,8 +240,58 @@ void ApplyOverrides(const ControllerSpec& spec, SlotsT& s) {
 
 std::vector<std::string> ControllerTypes() { return Types(); }
 
+void RegisterControllerType(ControllerType type) {
+  const std::string& name = type.name;
+  const bool well_formed = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' || c == '_' || c == '.';
+  });
+  const std::string from = type.origin.empty() ? "" : " (from " + type.origin + ")";
+  if (!well_formed) {
+    throw InputError(fmt::format(
+        "controller type name '{}'{}: must be lower-case letters, digits, '-', '_' or '.'", name, from));
+  }
+  if (IsBuiltIn(name))
+    throw InputError(
+        fmt::format("controller type '{}'{}: the name is taken by a built-in controller", name, from));
+  if (type.presets.empty())
+    throw InputError(fmt::format("controller type '{}'{}: has no presets", name, from));
+  if (!type.make) throw InputError(fmt::format("controller type '{}'{}: has no builder", name, from));
+  for (const ControllerGain& g : type.gains) {
+    if (g.name.empty() || (g.size != 1 && g.size != 6))
+      throw InputError(fmt::format("controller type '{}'{}: gain '{}' must have a name and size 1 or 6", name,
+                                   from, g.name));
+  }
+  Registry& r = TheRegistry();
+  std::unique_lock lock(r.mutex);
+  for (const auto& t : r.types) {
+    if (t->name == name) {
+      throw InputError(fmt::format("controller type '{}'{}: the name is taken (registered by {})", name, from,
+                                   t->origin.empty() ? "an earlier registration" : t->origin));
+    }
+  }
+  r.types.push_back(std::make_shared<const ControllerType>(std::move(type)));
+}
+
+bool UnregisterControllerType(const std::string& name) {
+  Registry& r = TheRegistry();
+  std::unique_lock lock(r.mutex);
+  const auto it =
+      std::find_if(r.types.begin(), r.types.end(), [&](const auto& t) { return t->name == name; });
+  if (it == r.types.end()) return false;
+  r.types.erase(it);
+  return true;
+}
+
+std::string ControllerTypeOrigin(const std::string& type) {
+  RequireType(type);
+  if (IsBuiltIn(type)) return "";
+  const auto t = FindRegistered(type);
+  return t->origin.empty() ? "registered" : t->origin;
+}
+
 std::vector<std::string> ControllerPresets(const std::string& type) {
   RequireType(type);
+  if (const auto ext = FindRegistered(type); ext && !IsBuiltIn(type)) return ext->presets;
   if (type == "pid-p") return {"tuned", "book"};
   if (type == "pd-gravity") return {"book"};
   // The book's laws come in three sets; the book simulates station keeping (Sect. 4.4.4).
@@ -187,6 +303,12 @@ std::vector<std::string> ControllerPresets(const std::string& type) {
 
 std::vector<std::string> ControllerGainNames(const std::string& type) {
   std::vector<std::string> out;
+  RequireType(type);
+  if (!IsBuiltIn(type)) {
+    for (const ControllerGain& g : FindRegistered(type)->gains)
+      out.push_back(fmt::format("{} [{}] ({})", g.name, g.unit, g.size == 6 ? "1 or 6" : "1"));
+    return out;
+  }
   WithSlots(type, [&](const std::vector<GainSlot>& slots) {
     for (const GainSlot& s : slots) {
       out.push_back(fmt::format("{} [{}] ({})", s.name, s.unit, s.vec != nullptr ? "1 or 6" : "1"));
@@ -198,14 +320,24 @@ std::vector<std::string> ControllerGainNames(const std::string& type) {
 std::string ControllerLabel(const ControllerSpec& spec) {
   if (!spec.label.empty()) return spec.label;
   const std::string preset = Preset(spec);
-  return preset == ControllerPresets(spec.type).front() ? spec.type : spec.type + ":" + preset;
+  return preset == PresetsOf(spec).front() ? spec.type : spec.type + ":" + preset;
 }
 
 void CheckControllerGain(const std::string& type, const std::string& gain, const VecX& value) {
+  RequireType(type);
+  if (!IsBuiltIn(type)) return CheckExternalGain(*FindRegistered(type), gain, value);
   WithSlots(type, [&](std::vector<GainSlot> slots) { Assign(type, std::move(slots), gain, value); });
 }
 
 std::unique_ptr<Controller> MakeController(const ControllerSpec& spec, const Model& model) {
+  if (const auto ext = External(spec)) {
+    ControllerSpec resolved = spec;
+    resolved.preset = Preset(spec);
+    for (const auto& [gain, value] : spec.gains) CheckExternalGain(*ext, gain, value);
+    std::unique_ptr<Controller> c = ext->make(resolved, model);
+    if (!c) throw InputError(fmt::format("controller type '{}' built no controller", ext->name));
+    return c;
+  }
   RequireType(spec.type);
   const std::string preset = Preset(spec);
   if (spec.type == "pid-p") {

@@ -302,4 +302,23 @@ SimulationResult ReadResultCsv(const std::string& path, ResultColumns* extra) {
   return r;
 }
 
+void WriteClosedLoopCsv(const ClosedLoopResult& r, const std::string& path) {
+  SimulationResult log;
+  log.t = r.t;
+  log.states = r.states;
+  log.commands = r.commands;
+  // The book's plant writes what it always did; thruster models and faults add each thruster's
+  // thrust and the plant's extension states.
+  std::vector<std::string> names = {"x_d", "y_d", "z_d", "phi_d", "theta_d", "psi_d"};
+  MatX extra = r.reference;
+  log.extension = r.extension;
+  log.extension_names = r.extension_names;
+  if (r.thrust.rows() > 0) {
+    for (Eigen::Index i = 0; i < r.thrust.rows(); ++i) names.push_back(fmt::format("F{}_N", i + 1));
+    extra.resize(6 + r.thrust.rows(), r.samples());
+    extra << r.reference, r.thrust;
+  }
+  WriteResultCsv(log, path, names, extra);
+}
+
 }  // namespace rovbench

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ctx_readers.h"
 #include "rovbench/common/errors.h"
 #include "yaml_util.h"
 
@@ -541,6 +542,11 @@ ControlScenario ControlFromCtx(const Ctx& root, int n) {
 }
 
 }  // namespace
+
+ControlScenario yamlio::ControlScenarioFromCtx(const Ctx& root, int n) {
+  root.RequireMap();
+  return ControlFromCtx(root, n);
+}
 
 ControlScenario ControlScenarioFromYaml(const std::string& text, int n, const std::string& source) {
   const Ctx root = yamlio::Parse(text, source);

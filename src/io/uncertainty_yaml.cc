@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <set>
 
+#include "ctx_readers.h"
 #include "rovbench/common/errors.h"
 #include "yaml_util.h"
 
@@ -96,6 +97,8 @@ UncertaintySpec FromCtx(const Ctx& root) {
 }
 
 }  // namespace
+
+UncertaintySpec yamlio::UncertaintyFromCtx(const Ctx& root) { return FromCtx(root); }
 
 UncertaintySpec UncertaintyFromYaml(const std::string& text, const std::string& source) {
   const Ctx root = yamlio::Parse(text, source);

@@ -20,6 +20,17 @@ struct Reference {
   Vec6 eta_ddot = Vec6::Zero();
 };
 
+/// What a run tells its controller before the first update (Controller::Start).
+struct ControllerRunInfo {
+  std::string scenario;           ///< the scenario's name ("" when it has none)
+  double control_period_s = 0.0;  ///< the sample period Ts [s]
+  int thrusters = 0;              ///< n, the length of a command vector
+};
+
+/// What a controller returns: a body wrench for the harness to allocate (the built-in laws), or
+/// the thruster commands themselves (a controller that does its own allocation).
+enum class ControllerOutput { Wrench, Commands };
+
 class Controller {
  public:
   virtual ~Controller() = default;
@@ -30,6 +41,17 @@ class Controller {
   /// The demanded body wrench tau [N, N m] at time t [s] for measured state x = [eta; nu] (12);
   /// dt [s] is the time since the previous update (the sample period; 0 at the first).
   virtual Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) = 0;
+  /// Called once per run after Reset and before the first update; a controller in another process
+  /// (bridge/exec_controller.h) starts it here. Throws RunError when the controller cannot start.
+  virtual void Start(const ControllerRunInfo& /*info*/) {}
+  /// Called once when the run ends, normally or by an error (then from a destructor guard, so it
+  /// must not throw). Default: nothing.
+  virtual void Stop() noexcept {}
+  /// Wrench (default): the harness calls Update and allocates. Commands: it calls UpdateCommands.
+  virtual ControllerOutput output() const { return ControllerOutput::Wrench; }
+  /// The thruster commands [V] (n) at time t, for a controller whose output() is Commands; the
+  /// harness saturates them (never passing a non-finite one on). Default: throws std::logic_error.
+  virtual VecX UpdateCommands(double t, double dt, const Vec12& x, const Reference& ref);
   /// Called after allocation with the wrench the thrusters could not deliver, so that
   /// integrating controllers can stop winding up. Default: ignored.
   virtual void OnSaturation(const Vec6& /*unmet*/) {}

@@ -2,6 +2,7 @@
 // the scenario files' `controllers:` list build (docs/control.md, docs/file-formats.md).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -10,6 +11,8 @@
 #include "rovbench/control/controller.h"
 
 namespace rovbench {
+
+struct ControllerType;
 
 /// A controller to build.
 struct ControllerSpec {
@@ -25,9 +28,44 @@ struct ControllerSpec {
   std::vector<std::pair<std::string, VecX>> gains;
   /// The name in tables, plots and files; "" gives type, or type:preset for a non-default preset.
   std::string label;
+  /// A type given whole rather than by name (a Python class, an --exec command): then `type` is only
+  /// its name in messages. Null: `type` names a built-in or a registered type.
+  std::shared_ptr<const ControllerType> custom;
 };
 
-/// The controller types, in the order `rovbench compare` runs them.
+/// One gain of a type from outside the library, as the built-in ones have.
+struct ControllerGain {
+  std::string name;  ///< e.g. "kp"
+  std::string unit;  ///< e.g. "N/m, N m/rad"
+  int size = 1;      ///< 1 (a number) or 6 (per degree of freedom: takes 1 value or 6)
+};
+
+/// A controller type from outside the library: a C++ plugin (bridge/plugin.h), a Python class, a
+/// command speaking the exec protocol (bridge/exec_controller.h). It has what a built-in type has:
+/// a name, presets (the first the default), settable gains and a builder.
+struct ControllerType {
+  std::string name;                                ///< lower case, digits, '-', '_', '.'; not a built-in's
+  std::vector<std::string> presets = {"default"};  ///< at least one
+  std::vector<ControllerGain> gains;               ///< what ControllerSpec::gains may set
+  std::string origin;                              ///< where it came from, for messages ("plugin lib.so")
+  /// Builds a controller for `model` (which outlives it). spec.preset is one of `presets` (never
+  /// ""), spec.gains are names of `gains` with finite values of the right size. Called from worker
+  /// threads (Monte Carlo, the suite), so it must be thread-safe; it may throw InputError.
+  std::function<std::unique_ptr<Controller>(const ControllerSpec& spec, const Model& model)> make;
+};
+
+/// Adds a type that ControllerTypes, MakeController and every front end then know by name.
+/// InputError when the name is malformed, taken (by a built-in type or an earlier registration,
+/// naming its origin), or the type has no presets or no builder. Thread-safe.
+void RegisterControllerType(ControllerType type);
+/// Removes a registered type (true) or does nothing (false); built-in types stay.
+bool UnregisterControllerType(const std::string& name);
+/// Where a type comes from: "" for a built-in type, the registration's origin otherwise ("plugin
+/// lib.so"). InputError for an unknown type.
+std::string ControllerTypeOrigin(const std::string& type);
+
+/// The controller types, in the order `rovbench compare` runs them: the built-in ones, then the
+/// registered ones in the order they were registered.
 std::vector<std::string> ControllerTypes();
 /// The presets of a type, its default first. InputError for an unknown type.
 std::vector<std::string> ControllerPresets(const std::string& type);

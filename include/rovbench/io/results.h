@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rovbench/sim/closed_loop.h"
 #include "rovbench/sim/simulator.h"
 
 namespace rovbench {
@@ -18,6 +19,10 @@ namespace rovbench {
 void WriteResultCsv(const SimulationResult& r, const std::string& path,
                     const std::vector<std::string>& extra_names = {}, const MatX& extra = MatX());
 void WriteResultMat(const SimulationResult& r, const std::string& path);
+/// A closed-loop run as CSV: t, the 12 states, the n commands, then x_d, ..., psi_d, then each
+/// thruster's thrust F1_N..Fn_N when the plant logged it (thruster models or faults), then the
+/// plant's extension states (what `rovbench control --out` writes).
+void WriteClosedLoopCsv(const ClosedLoopResult& r, const std::string& path);
 /// Picks the format from the extension (.csv or .mat); anything else is an InputError.
 void WriteResult(const SimulationResult& r, const std::string& path);
 

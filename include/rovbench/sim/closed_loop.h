@@ -27,6 +27,7 @@ enum class Observation { State, NoisyState, SensorsEkf };
 const char* ObservationName(Observation o);  ///< "state", "noisy_state", "sensors+ekf"
 
 struct ClosedLoopScenario {
+  std::string name;                ///< told to the controller (ControllerRunInfo); "" = unnamed
   double duration_s = 300.0;       ///< simulated time [s]
   double control_period_s = 0.01;  ///< controller sample time [s] (100 Hz)
   int plant_substeps = 1;          ///< RK4 steps of the plant per control period (1..kMaxPlantSubsteps)
@@ -94,8 +95,11 @@ void ValidateClosedLoopScenario(const ClosedLoopScenario& scenario, const std::s
 /// 20 nodes; observation sensors+ekf"), for reports; empty for the book's plant.
 std::string DescribePlantOptions(const Model& model, const ClosedLoopScenario& scenario);
 
-/// Runs the loop. Throws RunError naming the time when the controller returns a non-finite
-/// wrench (it never reaches the thrusters), the state becomes non-finite or the Euler kinematics
+/// Runs the loop: Reset, Start, then per sample Update (or UpdateCommands for a controller whose
+/// output() is Commands: the commands are saturated by the vehicle's limits, and the wrench they
+/// ask for is logged as tau_demand), and Stop however the run ends. Throws RunError naming the
+/// time when the controller returns a non-finite wrench or command, or the wrong number of
+/// commands (none reaches the thrusters), the state becomes non-finite or the Euler kinematics
 /// are singular; InputError for an inconsistent scenario.
 ClosedLoopResult RunClosedLoop(const Model& model, Controller& controller, const Allocator& allocator,
                                const ClosedLoopScenario& scenario);

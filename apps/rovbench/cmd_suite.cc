@@ -1,0 +1,166 @@
+// rovbench suite: the benchmark (docs/suite.md). `list` shows a suite's scenarios, `run` scores one
+// controller on it, `compare` ranks scorecards in a leaderboard.
+#include <fmt/format.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli_util.h"
+#include "commands.h"
+#include "external_flags.h"
+#include "rovbench/app/external.h"
+#include "rovbench/common/errors.h"
+#include "rovbench/io/atomic_file.h"
+#include "rovbench/io/scorecard.h"
+#include "rovbench/io/suite_yaml.h"
+#include "rovbench/report/suite_report.h"
+#include "rovbench/suite/suite.h"
+
+namespace rovbench::cli {
+
+namespace {
+
+struct SuiteFlags {
+  std::string suite, scenarios, controller, preset, out, format = "text";
+  std::vector<std::string> dirs;
+  ExternalFlags external;
+  int threads = 1;
+  bool no_baseline = false, quiet = false;
+  CLI::Option* controller_opt = nullptr;
+};
+
+Suite Load(const SuiteFlags& f) {
+  const std::string path = f.suite.empty() ? DefaultSuitePath() : f.suite;
+  if (!std::filesystem::exists(path)) throw InputError(fmt::format("--suite: {}: no such file", path));
+  return LoadSuite(path);
+}
+
+int List(const SuiteFlags& f) {
+  const Suite s = Load(f);
+  fmt::print("{} v{} ({}), {}\n", s.name, s.version, s.content_hash, s.source);
+  if (!s.description.empty()) fmt::print("{}\n", s.description);
+  fmt::print("{:<26} {:>6} {:>8}  {}\n", "scenario", "weight", "runs", "description");
+  for (const SuiteScenario& sc : s.scenarios) {
+    fmt::print("{:<26} {:>6g} {:>8}  {}\n", sc.name, sc.weight, sc.family ? sc.family->samples : 1,
+               sc.description);
+  }
+  return 0;
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream os(tmp, std::ios::binary);
+    os << text;
+    if (!os.flush()) throw IoError(fmt::format("{}: could not write", path));
+  });
+}
+
+int Run(const SuiteFlags& f) {
+  if (f.out.empty()) throw InputError("--out: required (the directory for scorecard.json and report.html)");
+  if (f.threads < 1) throw InputError(fmt::format("--threads: must be >= 1, got {}", f.threads));
+  std::error_code ec;
+  if (std::filesystem::exists(f.out, ec) && !std::filesystem::is_directory(f.out, ec))
+    throw InputError(fmt::format("--out: {} is a file, not a directory", f.out));
+  Suite suite = Load(f);
+  suite = SelectScenarios(
+      suite, f.scenarios.empty() ? std::vector<std::string>{} : SplitNames(f.scenarios, "--scenarios"));
+  const std::optional<ControllerSpec> external = LoadExternal(f.external);
+  if (external && f.controller_opt->count() > 0 && f.external.request.plugins.empty())
+    throw InputError("--controller: not with --exec or --python (they name the controller)");
+  ControllerSpec spec;
+  if (external) {
+    spec = *external;
+  } else {
+    spec.type = f.controller;
+    spec.preset = f.preset;
+    ControllerLabel(spec);  // an unknown type or preset is bad input here, not at the first run
+  }
+  std::filesystem::create_directories(f.out, ec);
+  if (ec) throw InputError(fmt::format("--out: cannot create {}: {}", f.out, ec.message()));
+
+  SuiteRunOptions o;
+  o.threads = f.threads;
+  o.baseline = !f.no_baseline;
+  if (!f.quiet && ::isatty(STDERR_FILENO) == 1) {
+    o.progress = [](long done, long total) {
+      fmt::print(stderr, "\rrovbench suite: {}/{} runs", done, total);
+      if (done == total) fmt::print(stderr, "\n");
+    };
+  }
+  const SuiteResult r = RunSuite(suite, spec, IdentifyController(spec), o);
+  WriteSuiteFiles(f.out, r);
+  WriteText((std::filesystem::path(f.out) / "report.html").string(), SuiteReportHtml(suite, r));
+  if (!f.quiet) {
+    const Scorecard& c = r.scorecard;
+    fmt::print("{} on {} v{}: score {:.1f}\n", c.controller.label, c.suite, c.suite_version, c.score);
+    fmt::print("{:<26} {:>6} {:>7}  {}\n", "scenario", "passed", "score", "failure");
+    for (const ScenarioScore& s : c.scenarios) {
+      std::string why = s.failure.substr(0, s.failure.find('\n'));
+      if (why.size() > 100) why = why.substr(0, 100) + "...";
+      fmt::print("{:<26} {:>6} {:>7.1f}  {}\n", s.name, s.success ? "yes" : "no", s.score, why);
+    }
+    fmt::print(
+        "wall time {:.1f} s on {} thread(s)\nwrote {}/scorecard.json, scorecard.md, report.html, runs/\n",
+        r.timing.total_s, r.timing.threads, f.out);
+  }
+  return 0;  // failed runs are results: the scorecard says which and why
+}
+
+int Compare(const SuiteFlags& f) {
+  const LeaderboardFormat format = ParseLeaderboardFormat(f.format, "--format");
+  if (f.dirs.empty()) throw InputError("suite compare: give the output directories of `suite run`");
+  std::vector<std::pair<std::string, Scorecard>> cards;
+  for (const std::string& d : f.dirs) {
+    const std::string path = (std::filesystem::path(d) / "scorecard.json").string();
+    if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no scorecard.json in it", d));
+    cards.emplace_back(path, ReadScorecard(path));
+  }
+  const std::string text = Leaderboard(cards, format);
+  if (!f.out.empty()) WriteText(f.out, text);
+  if (!f.quiet) fmt::print("{}", text);
+  return 0;
+}
+
+}  // namespace
+
+Action AddSuite(CLI::App& app) {
+  auto f = std::make_shared<SuiteFlags>();
+  auto* s = app.add_subcommand("suite", "The benchmark: score a controller on the versioned scenario suite");
+  s->require_subcommand(1);
+  const std::string suite_help = "Suite file (default: suites/rovbench-v1.yaml)";
+  auto* list = s->add_subcommand("list", "List the suite's scenarios");
+  list->add_option("--suite", f->suite, suite_help);
+  auto* run = s->add_subcommand("run", "Run one controller on the suite and write its scorecard and report");
+  run->add_option("--suite", f->suite, suite_help);
+  f->controller_opt =
+      run->add_option("--controller", f->controller, "A controller type, built-in or from --plugin (pid-p)");
+  f->controller = "pid-p";
+  run->add_option("--preset", f->preset, "Its gain preset (the type's default)");
+  AddExternalFlags(run, &f->external);
+  run->add_option("--scenarios", f->scenarios, "Comma-separated scenario names (default: all)");
+  run->add_option("--threads", f->threads, "Worker threads (1); the scorecard does not depend on it");
+  run->add_option("--out", f->out,
+                  "Output directory (created): scorecard.json, scorecard.md, timing.json, "
+                  "report.html, runs/");
+  run->add_flag("--no-baseline", f->no_baseline, "Do not also run the tuned PID-P for the report's overlays");
+  run->add_flag("--quiet", f->quiet, "Print nothing on success");
+  auto* cmp = s->add_subcommand("compare", "A leaderboard of `suite run` output directories");
+  cmp->add_option("dirs", f->dirs, "Output directories of suite run")->required();
+  cmp->add_option("--format", f->format, "text (default), markdown, csv, json");
+  cmp->add_option("--out", f->out, "Also write the leaderboard to this file");
+  cmp->add_flag("--quiet", f->quiet, "Print nothing on success");
+  return [f, list, run, cmp]() {
+    if (list->parsed()) return List(*f);
+    if (run->parsed()) return Run(*f);
+    if (cmp->parsed()) return Compare(*f);
+    return 2;
+  };
+}
+
+}  // namespace rovbench::cli

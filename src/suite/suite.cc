@@ -1,0 +1,496 @@
+#include "rovbench/suite/suite.h"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "rovbench/common/angles.h"
+#include "rovbench/common/errors.h"
+#include "rovbench/study/montecarlo.h"
+#include "rovbench/version.h"
+
+namespace rovbench {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+SuiteMetricValues NaNMetrics() {
+  SuiteMetricValues v;
+  v.fill(kNaN);
+  return v;
+}
+
+bool GoodName(const std::string& n) {
+  return !n.empty() && std::all_of(n.begin(), n.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+}
+
+// Same thruster configuration: the allocator is built on the design vehicle and its wrench is what
+// the plant gets, so T, f_T and the limits must agree (as in a Monte Carlo study).
+bool SameThrusters(const Vehicle& a, const Vehicle& b) {
+  return a.thruster_count() == b.thruster_count() && a.thruster_matrix == b.thruster_matrix &&
+         a.thruster_gain == b.thruster_gain && a.command_min_V == b.command_min_V &&
+         a.command_max_V == b.command_max_V;
+}
+
+// One run of the suite: a scenario, one of its family's samples (or its one run), or its baseline.
+struct Task {
+  int scenario = 0;
+  int sample = -1;  // -1: the scenario's single run; >= 0: a family sample
+  bool baseline = false;
+};
+
+struct TaskResult {
+  bool ok = false;        // the run completed with finite metrics
+  std::string reason;     // why not
+  std::string criterion;  // the first criterion it missed, "" if it met all
+  SuiteMetricValues metrics = NaNMetrics();
+  ClosedLoopResult log;
+  double wall_s = 0.0;
+};
+
+std::string FormatValue(double v) { return fmt::format("{:.4g}", v); }
+
+// Every k-th column of the per-sample logs (the run's own samples, not interpolated).
+void Decimate(ClosedLoopResult* r, int k) {
+  if (k <= 1 || r->samples() == 0) return;
+  const Eigen::Index n = (r->samples() - 1) / k + 1;
+  auto cols = [&](MatX& m) {
+    if (m.cols() == 0) return;
+    MatX out(m.rows(), n);
+    for (Eigen::Index j = 0; j < n; ++j) out.col(j) = m.col(j * k);
+    m = std::move(out);
+  };
+  VecX t(n), nees(r->nees.size() > 0 ? n : 0);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    t(j) = r->t(j * k);
+    if (nees.size() > 0) nees(j) = r->nees(j * k);
+  }
+  r->t = std::move(t);
+  r->nees = std::move(nees);
+  for (MatX* m : {&r->states, &r->commands, &r->reference, &r->tau_demand, &r->tau_unmet, &r->thrust,
+                  &r->estimate, &r->extension})
+    cols(*m);
+}
+
+// The first criterion the metrics miss, "" if none.
+std::string MissedCriterion(const SuiteScenario& s, const SuiteMetricValues& m) {
+  for (const auto& [i, limit] : s.criteria) {
+    const double v = m[static_cast<std::size_t>(i)];
+    if (!(v <= limit)) {
+      const SuiteMetricInfo& info = SuiteMetrics()[static_cast<std::size_t>(i)];
+      return fmt::format("{} = {} {} > {} {}", info.name, std::isinf(v) ? "never" : FormatValue(v), info.unit,
+                         FormatValue(limit), info.unit);
+    }
+  }
+  return "";
+}
+
+struct Prepared {
+  Model design;                                        // the suite's vehicle: what controllers are built on
+  std::vector<std::unique_ptr<Model>> plants;          // per scenario: the plant (single runs and baselines)
+  std::vector<std::unique_ptr<Allocator>> allocators;  // per scenario, on the design model
+  std::vector<std::vector<ResolvedParameter>> families;  // per scenario (empty when no family)
+};
+
+void RunTask(const Suite& suite, const Prepared& p, const ControllerSpec& spec, const Task& task,
+             bool keep_log, double log_period_s, TaskResult* out) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const SuiteScenario& s = suite.scenarios[static_cast<std::size_t>(task.scenario)];
+  const auto idx = static_cast<std::size_t>(task.scenario);
+  ClosedLoopScenario scenario = s.task.scenario;
+  scenario.name = s.name;
+  std::unique_ptr<Model> drawn;
+  const Model* plant = p.plants[idx].get();
+  try {
+    if (task.sample >= 0) {
+      const SuiteFamily& f = *s.family;
+      std::mt19937_64 rng(SampleSeed(f.seed, static_cast<std::uint64_t>(task.sample)));
+      const Vehicle& nominal = s.plant_vehicle ? *s.plant_vehicle : suite.vehicle;
+      DrawnSample d = Draw(p.families[idx], nominal, scenario, rng);
+      if (!d.rejection.empty()) {
+        out->reason = fmt::format("sample {}: {}", task.sample, d.rejection);
+        return;
+      }
+      if (!scenario.noise_std.isZero(0.0) || scenario.observation != Observation::State)
+        d.scenario.noise_seed = SampleSeed(SampleSeed(f.seed, static_cast<std::uint64_t>(task.sample)), 0);
+      drawn = std::make_unique<Model>(MakeModel(d.vehicle, "drawn vehicle"));
+      plant = drawn.get();
+      scenario = d.scenario;
+    }
+    ControllerSpec baseline_spec;  // the tuned PID-P
+    const std::unique_ptr<Controller> controller =
+        MakeController(task.baseline ? baseline_spec : spec, p.design);
+    RunClosedLoop(*plant, *controller, *p.allocators[idx], scenario, &out->log);
+    out->metrics = ComputeSuiteMetrics(out->log, scenario.control_period_s, s.bands);
+    out->ok = true;
+    for (double v : out->metrics) {
+      if (std::isnan(v) || (std::isinf(v) && v < 0)) {
+        out->ok = false;
+        out->reason = "a metric is not a number";
+      }
+    }
+    if (out->ok) out->criterion = MissedCriterion(s, out->metrics);
+  } catch (const std::exception& e) {
+    // A controller's failure (RunError from the harness, a process that died, a Python exception,
+    // an InputError while building it on this scenario) is that run's result.
+    out->ok = false;
+    out->reason = task.sample >= 0 ? fmt::format("sample {}: {}", task.sample, e.what()) : e.what();
+    out->metrics = NaNMetrics();
+  }
+  if (!keep_log) {
+    out->log = ClosedLoopResult{};
+  } else if (log_period_s > 0.0) {
+    Decimate(&out->log, std::max(1, static_cast<int>(std::lround(log_period_s / scenario.control_period_s))));
+  }
+  out->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+}
+
+double MeanScore(const SuiteScenario& s, const SuiteMetricValues& m) {
+  double sum = 0.0;
+  for (const auto& [i, r] : s.reference) sum += MetricScore(m[static_cast<std::size_t>(i)], r);
+  return sum / static_cast<double>(s.reference.size());
+}
+
+}  // namespace
+
+const std::array<SuiteMetricInfo, kSuiteMetricCount>& SuiteMetrics() {
+  static const std::array<SuiteMetricInfo, kSuiteMetricCount> m{{
+      {"position_iae", "m s"},        {"position_ise", "m^2 s"},
+      {"position_itae", "m s^2"},     {"position_rms", "m"},
+      {"position_max", "m"},          {"position_final", "m"},
+      {"position_steady_state", "m"}, {"position_settling", "s"},
+      {"heading_iae", "rad s"},       {"heading_ise", "rad^2 s"},
+      {"heading_itae", "rad s^2"},    {"heading_rms", "rad"},
+      {"heading_max", "rad"},         {"heading_steady_state", "rad"},
+      {"heading_settling", "s"},      {"effort", "V s"},
+      {"time_saturated", "s"},        {"max_roll", "rad"},
+      {"max_pitch", "rad"},
+  }};
+  return m;
+}
+
+std::optional<int> FindSuiteMetric(const std::string& name) {
+  for (int i = 0; i < kSuiteMetricCount; ++i)
+    if (name == SuiteMetrics()[static_cast<std::size_t>(i)].name) return i;
+  return std::nullopt;
+}
+
+SuiteMetricValues ComputeSuiteMetrics(const ClosedLoopResult& r, double Ts, const SettleBands& bands) {
+  SuiteMetricValues m;
+  m.fill(0.0);
+  const int N = r.samples();
+  if (N == 0) return NaNMetrics();
+  auto at = [&](SuiteMetric k) -> double& { return m[static_cast<std::size_t>(k)]; };
+  std::vector<double> ep(static_cast<std::size_t>(N)), eh(static_cast<std::size_t>(N));
+  for (int k = 0; k < N; ++k) {
+    ep[static_cast<std::size_t>(k)] = (r.reference.col(k).head<3>() - r.states.col(k).head<3>()).norm();
+    eh[static_cast<std::size_t>(k)] = std::abs(WrapAngle(r.reference(5, k) - r.states(5, k)));
+  }
+  const double T = r.t(N - 1) - r.t(0);
+  // Trapezoidal integrals of |e|, e^2 and t|e|, and the other per-signal figures.
+  auto signal = [&](const std::vector<double>& e, SuiteMetric iae, SuiteMetric ise, SuiteMetric itae,
+                    SuiteMetric rms, SuiteMetric max, SuiteMetric steady, SuiteMetric settling, double band) {
+    double a = 0, b = 0, c = 0, mx = e[0];
+    for (int k = 1; k < N; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      const double h = r.t(k) - r.t(k - 1);
+      a += 0.5 * h * (e[i] + e[i - 1]);
+      b += 0.5 * h * (e[i] * e[i] + e[i - 1] * e[i - 1]);
+      c += 0.5 * h * (r.t(k) * e[i] + r.t(k - 1) * e[i - 1]);
+      mx = std::max(mx, e[i]);
+    }
+    at(iae) = a;
+    at(ise) = b;
+    at(itae) = c;
+    at(rms) = T > 0 ? std::sqrt(b / T) : e[0];
+    at(max) = mx;
+    // The last 10 % of the run, at least the final sample.
+    const double t_tail = r.t(N - 1) - 0.1 * T;
+    double sum = 0;
+    int count = 0;
+    for (int k = N - 1; k >= 0 && (r.t(k) >= t_tail - 1e-9 * Ts || count == 0); --k) {
+      sum += e[static_cast<std::size_t>(k)];
+      ++count;
+    }
+    at(steady) = sum / count;
+    // Settled from the sample after the last one outside the band; never when the last is outside.
+    int last_out = -1;
+    for (int k = N - 1; k >= 0; --k) {
+      if (e[static_cast<std::size_t>(k)] > band) {
+        last_out = k;
+        break;
+      }
+    }
+    at(settling) = last_out == N - 1 ? kInf : last_out < 0 ? 0.0 : r.t(last_out + 1);
+  };
+  signal(ep, SuiteMetric::PositionIae, SuiteMetric::PositionIse, SuiteMetric::PositionItae,
+         SuiteMetric::PositionRms, SuiteMetric::PositionMax, SuiteMetric::PositionSteadyState,
+         SuiteMetric::PositionSettling, bands.position_m);
+  signal(eh, SuiteMetric::HeadingIae, SuiteMetric::HeadingIse, SuiteMetric::HeadingItae,
+         SuiteMetric::HeadingRms, SuiteMetric::HeadingMax, SuiteMetric::HeadingSteadyState,
+         SuiteMetric::HeadingSettling, bands.heading_rad);
+  at(SuiteMetric::PositionFinal) = ep.back();
+  // Commands are held over [t_k, t_k+1): a rectangle rule is the exact integral of what was applied.
+  double effort = 0;
+  for (int k = 0; k + 1 < N; ++k) effort += r.commands.col(k).cwiseAbs().sum() * (r.t(k + 1) - r.t(k));
+  at(SuiteMetric::Effort) = effort;
+  at(SuiteMetric::TimeSaturated) = static_cast<double>(r.saturated_samples) * Ts;
+  at(SuiteMetric::MaxRoll) = r.states.row(3).cwiseAbs().maxCoeff();
+  at(SuiteMetric::MaxPitch) = r.states.row(4).cwiseAbs().maxCoeff();
+  return m;
+}
+
+double MetricScore(double value, double reference) {
+  if (std::isnan(value) || std::isinf(value)) return 0.0;
+  const double m = std::max(value, 0.0);
+  return reference / (reference + m);
+}
+
+void ValidateSuite(const Suite& suite) {
+  const std::string& src = suite.source.empty() ? std::string("suite") : suite.source;
+  if (suite.scenarios.empty()) throw InputError(src + ": scenarios: the suite has none");
+  std::set<std::string> names;
+  for (const SuiteScenario& s : suite.scenarios) {
+    const std::string at = fmt::format("{}: scenario '{}'", src, s.name);
+    if (!GoodName(s.name)) throw InputError(at + ": name: must be lower-case letters, digits, '_' or '-'");
+    if (!names.insert(s.name).second) throw InputError(at + ": name: given twice");
+    if (!std::isfinite(s.weight) || s.weight <= 0.0) throw InputError(at + ": weight: must be > 0");
+    if (s.reference.empty()) throw InputError(at + ": reference: needs at least one scored metric");
+    for (const auto& [i, r] : s.reference) {
+      if (i < 0 || i >= kSuiteMetricCount || !std::isfinite(r) || r <= 0.0)
+        throw InputError(at + ": reference: every value must be a positive finite number");
+    }
+    for (const auto& [i, v] : s.criteria) {
+      if (i < 0 || i >= kSuiteMetricCount || std::isnan(v))
+        throw InputError(at + ": success: every bound must be a number");
+    }
+    if (!(s.bands.position_m > 0) || !(s.bands.heading_rad > 0) || !std::isfinite(s.bands.position_m) ||
+        !std::isfinite(s.bands.heading_rad))
+      throw InputError(at + ": settle_band: must be positive");
+    if (s.plant_vehicle && !SameThrusters(*s.plant_vehicle, suite.vehicle)) {
+      throw InputError(
+          fmt::format("{}: plant_vehicle {}: its thrusters (configuration, gains, limits) must be the "
+                      "suite vehicle's: the allocation is designed on the latter",
+                      at, s.plant_vehicle_source));
+    }
+    ValidateClosedLoopScenario(s.task.scenario, at);
+    if (s.family) {
+      const SuiteFamily& f = *s.family;
+      if (f.samples < 1 || f.samples > 100000)
+        throw InputError(at + ": family.samples: must be in [1, 100000]");
+      if (!(f.min_success_rate > 0.0 && f.min_success_rate <= 1.0))
+        throw InputError(at + ": family.min_success_rate: must be in (0, 1]");
+      ResolveUncertainty(f.uncertainty, s.plant_vehicle ? *s.plant_vehicle : suite.vehicle, s.task.scenario);
+    }
+  }
+}
+
+Suite SelectScenarios(const Suite& suite, const std::vector<std::string>& names) {
+  if (names.empty()) return suite;
+  Suite out = suite;
+  out.scenarios.clear();
+  for (const std::string& n : names) {
+    const bool known = std::any_of(suite.scenarios.begin(), suite.scenarios.end(),
+                                   [&](const SuiteScenario& s) { return s.name == n; });
+    if (!known) {
+      std::vector<std::string> all;
+      for (const SuiteScenario& s : suite.scenarios) all.push_back(s.name);
+      throw InputError(fmt::format("--scenarios: no scenario '{}' in {} (known: {})", n, suite.source,
+                                   fmt::join(all, ", ")));
+    }
+  }
+  for (const SuiteScenario& s : suite.scenarios)
+    if (std::find(names.begin(), names.end(), s.name) != names.end()) out.scenarios.push_back(s);
+  return out;
+}
+
+SuiteResult RunSuite(const Suite& suite, const ControllerSpec& spec, const ControllerIdentity& identity,
+                     const SuiteRunOptions& options) {
+  ValidateSuite(suite);
+  if (options.threads < 1) throw InputError(fmt::format("--threads: must be >= 1, got {}", options.threads));
+  if (!std::isfinite(options.log_period_s) || options.log_period_s < 0.0)
+    throw InputError("suite: log_period_s: must be finite and >= 0");
+  const auto wall0 = std::chrono::steady_clock::now();
+  Prepared p{MakeModel(suite.vehicle, suite.vehicle_source), {}, {}, {}};
+  // Build the controller once on the nominal model so that a bad spec is bad input, not 17 failures.
+  MakeController(spec, p.design);
+  for (const SuiteScenario& s : suite.scenarios) {
+    p.plants.push_back(std::make_unique<Model>(
+        s.plant_vehicle ? MakeModel(*s.plant_vehicle, s.plant_vehicle_source) : p.design));
+    p.allocators.push_back(
+        std::make_unique<Allocator>(p.design, s.task.allocation, s.task.allocation_weights));
+    p.families.push_back(s.family ? ResolveUncertainty(s.family->uncertainty,
+                                                       s.plant_vehicle ? *s.plant_vehicle : suite.vehicle,
+                                                       s.task.scenario)
+                                  : std::vector<ResolvedParameter>{});
+  }
+  std::vector<Task> tasks;
+  for (int i = 0; i < static_cast<int>(suite.scenarios.size()); ++i) {
+    const SuiteScenario& s = suite.scenarios[static_cast<std::size_t>(i)];
+    if (s.family) {
+      for (int k = 0; k < s.family->samples; ++k) tasks.push_back({i, k, false});
+    } else {
+      tasks.push_back({i, -1, false});
+    }
+    if (options.baseline) tasks.push_back({i, s.family ? 0 : -1, true});
+  }
+  std::vector<TaskResult> results(tasks.size());
+
+  // Workers take tasks in order from a shared counter; each result has its own slot, so the outcome
+  // does not depend on which thread ran what.
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> cancel{false};
+  std::mutex mutex;
+  std::condition_variable cv;
+  long done = 0;
+  std::exception_ptr worker_error;
+  auto work = [&] {
+    for (;;) {
+      if (cancel.load()) return;
+      const std::size_t i = next.fetch_add(1);
+      if (i >= tasks.size()) return;
+      const Task& t = tasks[i];
+      try {
+        RunTask(suite, p, spec, t, options.keep_logs, options.log_period_s, &results[i]);
+      } catch (...) {
+        std::lock_guard lock(mutex);
+        if (!worker_error) worker_error = std::current_exception();
+        cancel = true;
+      }
+      {
+        std::lock_guard lock(mutex);
+        ++done;
+      }
+      cv.notify_one();
+    }
+  };
+  const int nthreads = std::min<int>(options.threads, static_cast<int>(tasks.size()));
+  std::vector<std::thread> pool;
+  for (int i = 0; i < nthreads; ++i) pool.emplace_back(work);
+  std::exception_ptr progress_error;
+  {
+    long reported = 0;
+    std::unique_lock lock(mutex);
+    while (reported < static_cast<long>(tasks.size()) && !cancel.load()) {
+      cv.wait(lock, [&] { return done > reported || cancel.load(); });
+      while (reported < done) {
+        ++reported;
+        if (options.progress && !progress_error) {
+          lock.unlock();
+          try {
+            options.progress(reported, static_cast<long>(tasks.size()));
+          } catch (...) {
+            progress_error = std::current_exception();
+            cancel = true;
+          }
+          lock.lock();
+        }
+      }
+    }
+  }
+  for (std::thread& t : pool) t.join();
+  if (progress_error) std::rethrow_exception(progress_error);
+  if (worker_error) std::rethrow_exception(worker_error);
+
+  SuiteResult out;
+  Scorecard& card = out.scorecard;
+  card.suite = suite.name;
+  card.suite_version = suite.version;
+  card.suite_hash = suite.content_hash;
+  card.rovbench_version = ROVBENCH_VERSION;
+  card.controller = identity;
+  out.timing.threads = options.threads;
+  double weighted = 0.0, weights = 0.0;
+  for (int i = 0; i < static_cast<int>(suite.scenarios.size()); ++i) {
+    const SuiteScenario& s = suite.scenarios[static_cast<std::size_t>(i)];
+    ScenarioScore sc;
+    sc.name = s.name;
+    sc.weight = s.weight;
+    sc.p95 = NaNMetrics();
+    SuiteRunLog log;
+    log.scenario = s.name;
+    log.task = s.description;
+    double wall = 0.0;
+    std::vector<const TaskResult*> runs;
+    for (std::size_t k = 0; k < tasks.size(); ++k) {
+      if (tasks[k].scenario != i) continue;
+      wall += results[k].wall_s;
+      if (tasks[k].baseline) {
+        if (results[k].log.samples() > 0) log.baseline = std::move(results[k].log);
+        continue;
+      }
+      runs.push_back(&results[k]);
+      if (tasks[k].sample <= 0) {
+        log.run = std::move(results[k].log);
+      } else {
+        log.more_samples.push_back(std::move(results[k].log));
+      }
+    }
+    if (!s.family) {
+      const TaskResult& r = *runs.front();
+      sc.metrics = r.metrics;
+      sc.success = r.ok && r.criterion.empty();
+      sc.succeeded = sc.success ? 1 : 0;
+      sc.success_rate = sc.success ? 1.0 : 0.0;
+      sc.failure = !r.ok ? r.reason : r.criterion;
+      sc.score = sc.success ? 100.0 * MeanScore(s, sc.metrics) : 0.0;
+    } else {
+      sc.samples = s.family->samples;
+      std::string first_failure;
+      std::vector<std::vector<double>> values(kSuiteMetricCount);
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        const TaskResult& r = *runs[k];
+        if (r.ok && r.criterion.empty()) {
+          ++sc.succeeded;
+          for (int m = 0; m < kSuiteMetricCount; ++m)
+            values[static_cast<std::size_t>(m)].push_back(r.metrics[static_cast<std::size_t>(m)]);
+        } else if (first_failure.empty()) {
+          first_failure = !r.ok ? r.reason : fmt::format("sample {}: {}", k, r.criterion);
+        }
+      }
+      sc.success_rate = static_cast<double>(sc.succeeded) / sc.samples;
+      sc.metrics = NaNMetrics();
+      for (int m = 0; m < kSuiteMetricCount && sc.succeeded > 0; ++m) {
+        std::vector<double>& v = values[static_cast<std::size_t>(m)];
+        std::sort(v.begin(), v.end());
+        sc.metrics[static_cast<std::size_t>(m)] = Quantile(v, 0.5);
+        sc.p95[static_cast<std::size_t>(m)] = Quantile(v, 0.95);
+      }
+      sc.success = sc.success_rate >= s.family->min_success_rate;
+      if (!sc.success) {
+        sc.failure =
+            fmt::format("success rate {:.3g} < {:.3g}{}", sc.success_rate, s.family->min_success_rate,
+                        first_failure.empty() ? "" : " (first: " + first_failure + ")");
+      }
+      double sum = 0.0;
+      for (const auto& [m, ref] : s.reference) {
+        sum += 0.5 * (MetricScore(sc.metrics[static_cast<std::size_t>(m)], ref) +
+                      MetricScore(sc.p95[static_cast<std::size_t>(m)], ref));
+      }
+      sc.score = sc.success ? 100.0 * sc.success_rate * sum / static_cast<double>(s.reference.size()) : 0.0;
+    }
+    weighted += s.weight * sc.score;
+    weights += s.weight;
+    card.scenarios.push_back(std::move(sc));
+    out.timing.scenarios.emplace_back(s.name, wall);
+    if (options.keep_logs) out.logs.push_back(std::move(log));
+  }
+  card.score = weighted / weights;
+  out.timing.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return out;
+}
+
+}  // namespace rovbench
