@@ -18,17 +18,14 @@ void BM_SuiteV1(benchmark::State& st, const std::string& type) {
   spec.type = type;
   SuiteRunOptions o;
   o.threads = 2;
-  double score = 0;
   for (auto _ : st) {
     const SuiteResult r = RunSuite(suite, spec, ControllerIdentity{type, "built-in", type, "", {}, ""}, o);
-    score = r.scorecard.score;
-    benchmark::DoNotOptimize(score);
+    benchmark::DoNotOptimize(r.scorecard.score);
   }
-  st.counters["score"] = score;
 }
-BENCHMARK_CAPTURE(BM_SuiteV1, pid - p, std::string("pid-p"))->Unit(benchmark::kSecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_SuiteV1, mpc, std::string("mpc"))->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK_CAPTURE(BM_SuiteV1, fuzzy, std::string("fuzzy"))->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_SuiteV1, pid - p, std::string("pid-p"))->Unit(benchmark::kSecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(BM_SuiteV1, mpc, std::string("mpc"))->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(BM_SuiteV1, fuzzy, std::string("fuzzy"))->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 }  // namespace rovbench

@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # docs/leaderboard.md from real runs: every built-in controller type, with its default preset, scored on
 # suites/rovbench-v1.yaml, then ranked by `rovbench suite compare`. The scorecards and reports stay in
-# OUT (default results/leaderboard).
-# Usage: scripts/leaderboard.sh [ROVBENCH [OUT]]
+# OUT (default results/leaderboard); the page goes to MD (default docs/leaderboard.md). The test
+# leaderboard_script reruns it into a temporary directory and compares the page with the committed one.
+# Usage: scripts/leaderboard.sh [ROVBENCH [OUT [MD]]]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 rovbench=${1:-$here/build/release/rovbench}
 out=${2:-$here/results/leaderboard}
+md=${3:-$here/docs/leaderboard.md}
 threads=$(nproc)
 mkdir -p "$out"
 dirs=()
@@ -28,6 +30,6 @@ near 50 per metric by construction.
 
 MD
   "$rovbench" suite compare "${dirs[@]}" --format markdown
-} > "$here/docs/leaderboard.md.tmp"
-mv "$here/docs/leaderboard.md.tmp" "$here/docs/leaderboard.md"
-echo "wrote docs/leaderboard.md" >&2
+} > "$md.tmp"
+mv "$md.tmp" "$md"
+echo "wrote $md" >&2

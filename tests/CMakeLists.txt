@@ -150,5 +150,11 @@ add_test(NAME plant_effects_script
           $<TARGET_FILE:rovbench>)
 set_tests_properties(plant_effects_script PROPERTIES TIMEOUT 300 ENVIRONMENT "MPLBACKEND=Agg")
 
+# docs/leaderboard.md is what scripts/leaderboard.sh writes from real runs now: scores are
+# deterministic, so the page must match byte for byte (a changed suite or controller regenerates it).
+add_test(NAME leaderboard_script
+  COMMAND ${CMAKE_COMMAND} -E env bash -c "d=$(mktemp -d) && trap 'rm -rf $d' EXIT && ${PROJECT_SOURCE_DIR}/scripts/leaderboard.sh $<TARGET_FILE:rovbench> $d/runs $d/leaderboard.md 2>/dev/null && diff -u ${PROJECT_SOURCE_DIR}/docs/leaderboard.md $d/leaderboard.md")
+set_tests_properties(leaderboard_script PROPERTIES TIMEOUT 600)
+
 # No layer includes a layer above it (docs/architecture.md).
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})
