@@ -6,12 +6,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <memory>
 #include <regex>
 #include <string>
 #include <vector>
 
 #include "rovbench/common/errors.h"
 #include "rovbench/control/controllers.h"
+#include "rovbench/model/vehicle.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -227,6 +230,95 @@ TEST(Factory, BadTypesPresetsAndGainsNameWhatIsWrong) {
   EXPECT_NE(ErrorOf(s).find("takes one number"), std::string::npos) << ErrorOf(s);
   EXPECT_THROW(CheckControllerGain("pid-p", "outer_kq", VecX::Constant(1, 1.0)), InputError);
   EXPECT_NO_THROW(CheckControllerGain("pid-p", "outer_kp", VecX::Constant(1, 1.0)));
+}
+
+// A registered type: a PD on the pose error whose gain kp the spec may set.
+class RegisteredPd : public Controller {
+ public:
+  explicit RegisteredPd(Vec6 kp) : kp_(kp) {}
+  std::string name() const override { return "registered-pd"; }
+  void Reset() override {}
+  Vec6 Update(double, double, const Vec12& x, const Reference& ref) override {
+    return kp_.cwiseProduct(PoseError(ref.eta, x.head<6>()));
+  }
+  Vec6 kp_;
+};
+
+ControllerType RegisteredPdType(const std::string& name) {
+  ControllerType t;
+  t.name = name;
+  t.presets = {"default", "stiff"};
+  t.gains = {{"kp", "N/m, N m/rad", 6}, {"scale", "-", 1}};
+  t.origin = "factory_test";
+  t.make = [](const ControllerSpec& spec, const Model&) {
+    Vec6 kp = Vec6::Constant(spec.preset == "stiff" ? 10.0 : 1.0);
+    for (const auto& [g, v] : spec.gains)
+      if (g == "kp") kp = v.size() == 1 ? Vec6::Constant(v(0)) : Vec6(v);
+    return std::make_unique<RegisteredPd>(kp);
+  };
+  return t;
+}
+
+TEST(Factory, RegisteredTypesAreNamesLikeTheBuiltInOnes) {
+  RegisterControllerType(RegisteredPdType("registered-pd"));
+  const std::vector<std::string> types = ControllerTypes();
+  EXPECT_EQ(types.back(), "registered-pd");  // after the built-in ones
+  EXPECT_EQ(ControllerPresets("registered-pd"), (std::vector<std::string>{"default", "stiff"}));
+  EXPECT_EQ(ControllerTypeOrigin("registered-pd"), "factory_test");
+  EXPECT_EQ(ControllerTypeOrigin("pid-p"), "");
+  const Model model = MakeModel(BenchmarkVehicle());
+  ControllerSpec s;
+  s.type = "registered-pd";
+  s.preset = "stiff";
+  EXPECT_EQ(ControllerLabel(s), "registered-pd:stiff");
+  auto* c = dynamic_cast<RegisteredPd*>(MakeController(s, model).get());
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->kp_, Vec6::Constant(10.0));
+  s.gains = {{"kp", VecX::Constant(1, 3.0)}};
+  EXPECT_EQ(dynamic_cast<RegisteredPd&>(*MakeController(s, model)).kp_, Vec6::Constant(3.0));
+  // The factory checks overrides against the declared gains before the builder sees them.
+  s.gains = {{"kd", VecX::Constant(1, 1.0)}};
+  EXPECT_NE(ErrorOf(s).find("unknown gain 'kd' for controller 'registered-pd' (known: kp, scale)"),
+            std::string::npos)
+      << ErrorOf(s);
+  s.gains = {{"scale", VecX::Constant(6, 1.0)}};
+  EXPECT_NE(ErrorOf(s).find("takes one number"), std::string::npos) << ErrorOf(s);
+  s.gains = {{"kp", VecX::Constant(1, std::numeric_limits<double>::infinity())}};
+  EXPECT_NE(ErrorOf(s).find("must be finite"), std::string::npos) << ErrorOf(s);
+  s.gains.clear();
+  s.preset = "soft";
+  EXPECT_NE(ErrorOf(s).find("unknown preset 'soft'"), std::string::npos) << ErrorOf(s);
+  EXPECT_THROW(CheckControllerGain("registered-pd", "kd", VecX::Constant(1, 1.0)), InputError);
+  // Taken names, malformed names and incomplete types are refused, naming the earlier origin.
+  try {
+    RegisterControllerType(RegisteredPdType("registered-pd"));
+    ADD_FAILURE() << "registered a name twice";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("taken (registered by factory_test)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(RegisterControllerType(RegisteredPdType("pid-p")), InputError);
+  EXPECT_THROW(RegisterControllerType(RegisteredPdType("Has Space")), InputError);
+  ControllerType no_builder = RegisteredPdType("no-builder");
+  no_builder.make = nullptr;
+  EXPECT_THROW(RegisterControllerType(no_builder), InputError);
+  ControllerType no_presets = RegisteredPdType("no-presets");
+  no_presets.presets.clear();
+  EXPECT_THROW(RegisterControllerType(no_presets), InputError);
+  EXPECT_TRUE(UnregisterControllerType("registered-pd"));
+  EXPECT_FALSE(UnregisterControllerType("registered-pd"));
+  EXPECT_FALSE(UnregisterControllerType("pid-p"));  // built-in types stay
+  EXPECT_THROW(ControllerPresets("registered-pd"), InputError);
+}
+
+TEST(Factory, ASpecMayCarryItsOwnType) {
+  ControllerSpec s;
+  s.type = "own";
+  s.custom = std::make_shared<const ControllerType>(RegisteredPdType("own"));
+  const Model model = MakeModel(BenchmarkVehicle());
+  EXPECT_EQ(dynamic_cast<RegisteredPd&>(*MakeController(s, model)).kp_, Vec6::Constant(1.0));
+  // Not registered: the name is unknown to the registry.
+  EXPECT_THROW(ControllerPresets("own"), InputError);
 }
 
 }  // namespace
