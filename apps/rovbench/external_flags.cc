@@ -17,6 +17,8 @@ void AddExternalFlags(CLI::App* cmd, ExternalFlags* f) {
       "stdin/stdout (docs/exec-protocol.md)");
   cmd->add_option("--python", f->request.python,
                   "FILE:CLASS, a rovbench.Controller subclass, run in a Python worker process per run");
+  cmd->add_option("--label", f->request.label,
+                  "The --exec or --python controller's name in tables and scorecards (exec, python:CLASS)");
   cmd->add_option("--step-timeout", f->request.step_timeout_s,
                   "Seconds an --exec or --python controller may take to answer one step (1)");
 }

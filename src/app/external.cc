@@ -122,6 +122,7 @@ std::optional<ControllerSpec> BuildExternalController(const ExternalControllerRe
     spec.type = "python";
     origin = "python: " + r.python;
   }
+  if (!r.label.empty()) o.label = r.label;
   ControllerType t = ExecControllerType(o);
   t.name = spec.type;
   t.origin = origin;

@@ -257,6 +257,15 @@ std::string Leaderboard(const std::vector<std::pair<std::string, Scorecard>>& ca
                       where, c.suite, c.suite_version, c.suite_hash, first.suite, first.suite_version,
                       first.suite_hash, cards.front().first));
     }
+    std::vector<std::string> names, first_names;
+    for (const ScenarioScore& s : c.scenarios) names.push_back(s.name);
+    for (const ScenarioScore& s : first.scenarios) first_names.push_back(s.name);
+    if (names != first_names) {
+      throw InputError(
+          fmt::format("{}: scored on {} scenario(s), {} on {}: a leaderboard compares runs of the same "
+                      "scenarios (run both with the same --scenarios, or none)",
+                      where, names.size(), cards.front().first, first_names.size()));
+    }
     if (std::find(labels.begin(), labels.end(), c.controller.label) != labels.end())
       throw InputError(fmt::format("{}: controller '{}' is on the board twice", where, c.controller.label));
     labels.push_back(c.controller.label);

@@ -105,6 +105,16 @@ TEST(SuiteCli, PythonAndExecControllersAreScored) {
   EXPECT_NE(board.output.find("rank,controller,kind,score,passed,depth_step"), std::string::npos)
       << board.output;
   EXPECT_NE(board.output.find("python:EarthPid"), std::string::npos) << board.output;
+  // Only runs of the same scenarios compare; --label names an exec controller.
+  ASSERT_EQ(RunCli("suite run --exec \"/usr/bin/python3 " + kSrc +
+                   "/examples/exec/pd_controller.py\" --label pd-py " +
+                   "--scenarios depth_step,heading_step --no-baseline --quiet --out " + dir.Path("two"))
+                .status,
+            0);
+  EXPECT_EQ(Card(dir.Path("two"))["controller"]["label"], "pd-py");
+  const auto mixed = RunCli("suite compare " + dir.Path("py") + " " + dir.Path("two"));
+  EXPECT_EQ(mixed.status, 2) << mixed.output;
+  EXPECT_NE(mixed.output.find("same scenarios"), std::string::npos) << mixed.output;
 }
 
 TEST(SuiteCli, ControlTakesAPythonController) {

@@ -19,6 +19,7 @@ struct ExternalControllerRequest {
   std::string python;                ///< FILE:CLASS; "" = none
   double step_timeout_s = 1.0;       ///< per step, for exec and python
   double start_timeout_s = 10.0;     ///< for the "ready" reply
+  std::string label;                 ///< the controller's name in results; "" = "exec" or "python:CLASS"
 };
 
 /// Loads the plugins (each once per process: loading one twice is a no-op), then returns the spec

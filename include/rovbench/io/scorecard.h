@@ -34,7 +34,7 @@ LeaderboardFormat ParseLeaderboardFormat(const std::string& name, const std::str
 
 /// The leaderboard of scorecards (each with the place it came from, for messages): ranked by overall
 /// score (ties by label), one column per scenario. InputError when they were scored on different
-/// suites (name, version or content hash) or two have the same label.
+/// suites (name, version or content hash) or scenarios (--scenarios), or two have the same label.
 std::string Leaderboard(const std::vector<std::pair<std::string, Scorecard>>& cards,
                         LeaderboardFormat format);
 
