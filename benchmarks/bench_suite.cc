@@ -23,9 +23,18 @@ void BM_SuiteV1(benchmark::State& st, const std::string& type) {
     benchmark::DoNotOptimize(r.scorecard.score);
   }
 }
-BENCHMARK_CAPTURE(BM_SuiteV1, pid - p, std::string("pid-p"))->Unit(benchmark::kSecond)->UseRealTime()->Iterations(3);
-BENCHMARK_CAPTURE(BM_SuiteV1, mpc, std::string("mpc"))->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
-BENCHMARK_CAPTURE(BM_SuiteV1, fuzzy, std::string("fuzzy"))->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(BM_SuiteV1, pid - p, std::string("pid-p"))
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_SuiteV1, mpc, std::string("mpc"))
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_SuiteV1, fuzzy, std::string("fuzzy"))
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace rovbench

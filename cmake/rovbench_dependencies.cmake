@@ -7,6 +7,9 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# xsimd (libxsimd-dev) is header-only; its CMake target would link xtl, which Debian's xsimd does not
+# need for what src/sim uses, so only its headers are looked for.
+find_path(XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
 find_package(LAPACK REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)

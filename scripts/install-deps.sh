@@ -11,6 +11,7 @@ PACKAGES=(
   libcli11-dev         # command line
   nlohmann-json3-dev   # JSON reports
   libssl-dev           # SHA-256 content hashes of benchmark suites (libcrypto)
+  libxsimd-dev         # SIMD lanes of the batched plant (run-time dispatch: AVX-512, AVX2, SSE2)
   libfmt-dev           # formatting
   libmatio-dev         # MATLAB .mat output
   libslicot-dev liblapack-dev libblas-dev gfortran   # SLICOT: transmission zeros, minimal realisation

@@ -33,6 +33,7 @@ rovbench_test(test_sim
   sim/tether_test.cc
   sim/observation_test.cc
   sim/tethered_plant_test.cc
+  sim/batch_plant_test.cc
 )
 rovbench_test(test_navigation
   navigation/sensors_test.cc
@@ -155,6 +156,11 @@ set_tests_properties(plant_effects_script PROPERTIES TIMEOUT 300 ENVIRONMENT "MP
 add_test(NAME leaderboard_script
   COMMAND ${CMAKE_COMMAND} -E env bash -c "d=$(mktemp -d) && trap 'rm -rf $d' EXIT && ${PROJECT_SOURCE_DIR}/scripts/leaderboard.sh $<TARGET_FILE:rovbench> $d/runs $d/leaderboard.md 2>/dev/null && diff -u ${PROJECT_SOURCE_DIR}/docs/leaderboard.md $d/leaderboard.md")
 set_tests_properties(leaderboard_script PROPERTIES TIMEOUT 600)
+
+# The batched plant's AVX2/AVX-512 kernels leave no vector code in what they share with the SSE2 one.
+add_test(NAME batch_kernels_portable
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim/check_batch_kernels.sh $<TARGET_FILE:rovbench>
+          $<TARGET_OBJECTS:rovbench_sim>)
 
 # No layer includes a layer above it (docs/architecture.md).
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})

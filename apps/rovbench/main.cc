@@ -11,12 +11,15 @@
 
 #include "commands.h"
 #include "rovbench/common/errors.h"
+#include "rovbench/sim/batch_plant.h"
 #include "rovbench/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"rovbench: benchmark simulator and control-design workbench for ROVs (Chin & Lau 2020)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "rovbench " ROVBENCH_VERSION);
+  // The batched plant's instruction set is chosen at run time (sim/batch_plant.h): say which.
+  app.set_version_flag("--version", std::string("rovbench " ROVBENCH_VERSION " (SIMD lanes: ") +
+                                        rovbench::BatchPlant::InstructionSet() + ")");
   // Each Add* registers its subcommand; the returned action runs after a successful parse.
   const auto sim_action = rovbench::cli::AddSimulate(app);
   const auto veh_action = rovbench::cli::AddVehicle(app);

@@ -1,0 +1,90 @@
+// B vehicles stepped in lock step on SIMD lanes (docs/batch.md): the plant of sim/plant.h for the
+// options that batch, in structure-of-arrays layout, each lane with its own vehicle (mass, inertia,
+// added mass, damping, restoring terms, thruster matrix), held commands, current and disturbance,
+// integrated by fixed-step RK4 (the closed loop's integrator).
+//
+// The right-hand side is the one of model/dynamics.h: M nu_dot + C_RB(nu) nu + C_A(nu_r) nu_r +
+// D(nu_r) nu_r + g(eta) = tau + M_A nu_c_dot (Eqs. 1.29-1.34 with the current of Fossen 2011
+// Sect. 10.3), eta_dot = J(eta) nu (Eq. 1.25). Lanes agree with the scalar Plant to about 1e-15
+// relative per step (the vector sin/cos and the operation order differ from glibc's and Eigen's in the
+// last bits; tests/sim/batch_plant_test.cc bounds the 300 s drift at 1e-12).
+//
+// Determinism: every lane is computed by the same vector code whatever its position and the batch
+// size (the last pack is padded with copies of the last lane), so a lane's trajectory is the same
+// bit for bit for any B and any lane index, for a given instruction set. The instruction set is
+// chosen at run time (AVX-512, AVX2, else SSE2, or ROVBENCH_SIMD: InstructionSet()).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "rovbench/model/dynamics.h"
+#include "rovbench/sim/scenario.h"
+
+namespace rovbench {
+
+/// Why a vehicle and environment cannot go on a batched lane ("" when they can): thruster dynamics
+/// or faults' plant states, a tether, a time- or depth-varying current, a disturbance that is not
+/// constant in the body frame. Such runs stay on the scalar Plant.
+std::string UnbatchableOption(const Model& model, const Environment& environment);
+
+class BatchPlant {
+ public:
+  /// One lane per model, each with its environment (same count); every model must have the same
+  /// number of thrusters. InputError naming the lane for an option that does not batch
+  /// (UnbatchableOption), a size mismatch or an empty batch. The states start at rest at the origin,
+  /// the commands at zero.
+  BatchPlant(std::vector<Model> models, const std::vector<Environment>& environments);
+
+  int size() const { return lanes_; }
+  int thrusters() const { return thrusters_; }
+
+  /// Lane b's rigid-body state x = [eta; nu] (12) [m, rad, m/s, rad/s].
+  void SetState(int lane, const Vec12& x);
+  Vec12 State(int lane) const;
+  /// Lane b's commands u [V] (n), saturated to the vehicle's limits as Plant::HoldCommands does, held
+  /// until the next call: the wrench T F_T sat(u) plus the lane's disturbance is fixed until then.
+  void HoldCommands(int lane, const VecX& command_V);
+
+  /// `steps` RK4 steps of h [s] for every lane, from time t0 [s]. A lane whose state becomes
+  /// non-finite or whose pitch reaches the Euler singularity (Model::euler_margin_cos) stops there:
+  /// it keeps its last good state and failed(lane) says when and why; the other lanes go on.
+  void Step(double t0, double h, int steps = 1);
+
+  bool failed(int lane) const { return !failure_[static_cast<std::size_t>(lane)].empty(); }
+  /// "" or the reason with the time, as the scalar plant's RunError would say it.
+  const std::string& failure(int lane) const { return failure_[static_cast<std::size_t>(lane)]; }
+
+  /// The instruction set the lanes run on: "avx512f", "avx2" or "sse2", the best the CPU has, or a
+  /// lower one named by the environment variable ROVBENCH_SIMD (InputError for a name that is not one
+  /// of those or that the CPU lacks).
+  static std::string InstructionSet();
+  /// Doubles per vector register of that instruction set (8, 4 or 2).
+  static int LaneWidth();
+
+  /// The structure-of-arrays storage (batch_plant.cc hands the kernels raw pointers into it).
+  struct Data {
+    int padded = 0;  ///< lanes rounded up to a multiple of the widest vector (8)
+    // Each array holds R rows per lane in packs of 8 lanes: row k of lane b at ((b / 8) R + k) 8 + b % 8.
+    std::vector<double> x;                 ///< 12 rows: the state
+    std::vector<double> tau;               ///< 6 rows: held thrust + disturbance wrench [N, N m]
+    std::vector<double> m_inv;             ///< 36 rows, row-major per lane
+    std::vector<double> m_rb, m_a;         ///< 36 rows each
+    std::vector<double> d_l, d_q;          ///< 36 rows each (full damping matrices)
+    std::vector<double> restoring;         ///< 4 rows: W - B, xm, ym, zm of g(eta) (dynamics.cc)
+    std::vector<double> current;           ///< 3 rows: v_c in NED [m/s]
+    std::vector<double> ok;                ///< padded: 1 while the lane runs, 0 once it stopped
+    std::vector<double> fail_time;         ///< padded: when it stopped
+    std::vector<unsigned char> fail_kind;  ///< padded: 1 non-finite, 2 Euler singular
+    double margin_cos = 0.0;
+  };
+
+ private:
+  int lanes_ = 0, thrusters_ = 0;
+  std::vector<Model> models_;
+  std::vector<Environment> environments_;
+  Data d_;
+  std::vector<std::string> failure_;
+};
+
+}  // namespace rovbench

@@ -1,0 +1,8 @@
+// The batched plant's kernel for avx512f (sim/batch_kernel.h); src/sim/CMakeLists.txt gives this file
+// its instruction set's -m flags. Nothing else in the library is compiled with them.
+#define ROVBENCH_BATCH_KERNEL_DEFINITIONS
+#include "batch_kernel.h"
+
+namespace rovbench::batch_detail {
+template void StepKernel::operator()<xsimd::avx512f>(xsimd::avx512f, const View*, double, double, int) const;
+}  // namespace rovbench::batch_detail

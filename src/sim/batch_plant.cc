@@ -1,0 +1,205 @@
+#include "rovbench/sim/batch_plant.h"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <utility>
+
+#include "batch_kernel.h"
+#include "rovbench/common/errors.h"
+
+namespace rovbench {
+
+namespace batch_detail {
+// Compiled in batch_kernel_{sse2,avx2,avx512}.cc with their instruction sets.
+extern template void StepKernel::operator()<xsimd::sse2>(xsimd::sse2, const View*, double, double, int) const;
+extern template void StepKernel::operator()<xsimd::avx2>(xsimd::avx2, const View*, double, double, int) const;
+extern template void StepKernel::operator()<xsimd::avx512f>(xsimd::avx512f, const View*, double, double,
+                                                            int) const;
+
+}  // namespace batch_detail
+
+namespace {
+
+constexpr int kPad = 8;  // the widest vector (AVX-512: 8 doubles)
+
+// Row k of lane b in an array of `rows` rows (the packed layout of batch_kernel.h's View).
+std::size_t At(std::size_t rows, std::size_t k, std::size_t b) { return ((b / 8) * rows + k) * 8 + b % 8; }
+
+// The instruction set to run: the best the CPU has of AVX-512, AVX2 and SSE2, or a lower one named by
+// ROVBENCH_SIMD (for measuring and testing each path on one machine). Read at every call: cheap
+// beside a step of the batch, and a test may change it.
+enum class Isa { Sse2, Avx2, Avx512 };
+
+Isa Chosen() {
+  const unsigned best = xsimd::available_architectures().best;
+  const Isa top = best >= xsimd::avx512f::version() ? Isa::Avx512
+                  : best >= xsimd::avx2::version()  ? Isa::Avx2
+                                                    : Isa::Sse2;
+  const char* env = std::getenv("ROVBENCH_SIMD");
+  if (env == nullptr || *env == '\0') return top;
+  const std::string want = env;
+  const Isa w = want == "avx512f" ? Isa::Avx512
+                : want == "avx2"  ? Isa::Avx2
+                : want == "sse2"  ? Isa::Sse2
+                                  : top;
+  if (want != "avx512f" && want != "avx2" && want != "sse2")
+    throw InputError(fmt::format("ROVBENCH_SIMD: '{}': expected avx512f, avx2 or sse2", want));
+  if (static_cast<int>(w) > static_cast<int>(top))
+    throw InputError(fmt::format("ROVBENCH_SIMD: this CPU does not have {}", want));
+  return w;
+}
+
+}  // namespace
+
+std::string UnbatchableOption(const Model& model, const Environment& e) {
+  if (!model.ideal_thrusters) return "thruster dynamics";
+  if (e.tether) return "a tether";
+  if (e.current_variation.gauss_markov || !e.current_variation.profile_depth_m.empty())
+    return "a time- or depth-varying current";
+  if (!e.disturbance.FixedInBody()) return "a disturbance that is not constant in the body frame";
+  return "";
+}
+
+BatchPlant::BatchPlant(std::vector<Model> models, const std::vector<Environment>& environments)
+    : lanes_(static_cast<int>(models.size())), models_(std::move(models)), environments_(environments) {
+  if (lanes_ == 0) throw InputError("batched plant: no lanes");
+  if (environments_.size() != models_.size()) {
+    throw InputError(
+        fmt::format("batched plant: {} vehicles but {} environments", models_.size(), environments_.size()));
+  }
+  thrusters_ = models_[0].vehicle.thruster_count();
+  for (int b = 0; b < lanes_; ++b) {
+    const Model& m = models_[static_cast<std::size_t>(b)];
+    if (m.vehicle.thruster_count() != thrusters_) {
+      throw InputError(fmt::format("batched plant: lane {}: {} thrusters, lane 0 has {}", b,
+                                   m.vehicle.thruster_count(), thrusters_));
+    }
+    const std::string why = UnbatchableOption(m, environments_[static_cast<std::size_t>(b)]);
+    if (!why.empty()) {
+      throw InputError(
+          fmt::format("batched plant: lane {}: {} does not batch; run it on the scalar plant", b, why));
+    }
+  }
+  const int P = (lanes_ + kPad - 1) / kPad * kPad;
+  d_.padded = P;
+  const auto S = static_cast<std::size_t>(P);
+  d_.x.assign(12 * S, 0.0);
+  d_.tau.assign(6 * S, 0.0);
+  for (auto* v : {&d_.m_inv, &d_.m_rb, &d_.m_a, &d_.d_l, &d_.d_q}) v->assign(36 * S, 0.0);
+  d_.restoring.assign(4 * S, 0.0);
+  d_.current.assign(3 * S, 0.0);
+  d_.ok.assign(S, 1.0);
+  d_.fail_time.assign(S, 0.0);
+  d_.fail_kind.assign(S, 0);
+  d_.margin_cos = models_[0].euler_margin_cos;
+  failure_.assign(static_cast<std::size_t>(lanes_), "");
+  // Lanes past the last are copies of it, so that the padding computes nothing that could trap.
+  for (int b = 0; b < P; ++b) {
+    const auto lane = static_cast<std::size_t>(std::min(b, lanes_ - 1));
+    const Model& m = models_[lane];
+    const Vehicle& v = m.vehicle;
+    const auto at = static_cast<std::size_t>(b);
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < 6; ++j) {
+        const std::size_t k = At(36, static_cast<std::size_t>(6 * i + j), at);
+        d_.m_inv[k] = m.M_inv(i, j);
+        d_.m_rb[k] = m.M_rb(i, j);
+        d_.m_a[k] = m.M_a(i, j);
+        d_.d_l[k] = v.linear_damping(i, j);
+        d_.d_q[k] = v.quadratic_damping(i, j);
+      }
+    }
+    const double W = v.weight_N, B = v.buoyancy_N;
+    d_.restoring[At(4, 0, at)] = W - B;
+    d_.restoring[At(4, 1, at)] = v.r_g_m.x() * W - v.r_b_m.x() * B;
+    d_.restoring[At(4, 2, at)] = v.r_g_m.y() * W - v.r_b_m.y() * B;
+    d_.restoring[At(4, 3, at)] = v.r_g_m.z() * W - v.r_b_m.z() * B;
+    const Environment& e = environments_[lane];
+    for (int i = 0; i < 3; ++i) d_.current[At(3, static_cast<std::size_t>(i), at)] = e.current_ned_m_s(i);
+  }
+  for (int b = 0; b < lanes_; ++b) HoldCommands(b, VecX::Zero(thrusters_));
+}
+
+void BatchPlant::SetState(int lane, const Vec12& x) {
+  for (int b = lane; b < (lane == lanes_ - 1 ? d_.padded : lane + 1); ++b) {
+    for (int i = 0; i < 12; ++i)
+      d_.x[At(12, static_cast<std::size_t>(i), static_cast<std::size_t>(b))] = x(i);
+  }
+}
+
+Vec12 BatchPlant::State(int lane) const {
+  Vec12 x;
+  for (int i = 0; i < 12; ++i)
+    x(i) = d_.x[At(12, static_cast<std::size_t>(i), static_cast<std::size_t>(lane))];
+  return x;
+}
+
+void BatchPlant::HoldCommands(int lane, const VecX& command_V) {
+  const Model& m = models_[static_cast<std::size_t>(lane)];
+  if (command_V.size() != thrusters_) {
+    throw InputError(fmt::format("batched plant: lane {}: {} commands for {} thrusters", lane,
+                                 command_V.size(), thrusters_));
+  }
+  // The same wrench as Plant::HoldCommands: T F_T sat(u), plus the lane's constant body disturbance.
+  Vec6 tau = ThrusterWrench(m, command_V, nullptr);
+  const Disturbance& dist = environments_[static_cast<std::size_t>(lane)].disturbance;
+  if (dist.kind == Disturbance::Kind::Constant) tau += dist.constant;
+  for (int b = lane; b < (lane == lanes_ - 1 ? d_.padded : lane + 1); ++b) {
+    for (int i = 0; i < 6; ++i)
+      d_.tau[At(6, static_cast<std::size_t>(i), static_cast<std::size_t>(b))] = tau(i);
+  }
+}
+
+void BatchPlant::Step(double t0, double h, int steps) {
+  if (!std::isfinite(h) || h <= 0.0 || steps < 0)
+    throw InputError(fmt::format("batched plant: step {} s x {}: must be positive", h, steps));
+  const batch_detail::View v{static_cast<std::size_t>(d_.padded),
+                             d_.x.data(),
+                             d_.tau.data(),
+                             d_.m_inv.data(),
+                             d_.m_rb.data(),
+                             d_.m_a.data(),
+                             d_.d_l.data(),
+                             d_.d_q.data(),
+                             d_.restoring.data(),
+                             d_.current.data(),
+                             d_.ok.data(),
+                             d_.fail_time.data(),
+                             d_.fail_kind.data(),
+                             d_.margin_cos};
+  switch (Chosen()) {
+    case Isa::Avx512:
+      batch_detail::StepKernel{}(xsimd::avx512f{}, &v, t0, h, steps);
+      break;
+    case Isa::Avx2:
+      batch_detail::StepKernel{}(xsimd::avx2{}, &v, t0, h, steps);
+      break;
+    case Isa::Sse2:
+      batch_detail::StepKernel{}(xsimd::sse2{}, &v, t0, h, steps);
+      break;
+  }
+  for (int b = 0; b < lanes_; ++b) {
+    const auto at = static_cast<std::size_t>(b);
+    if (d_.ok[at] == 0.0 && failure_[at].empty()) {
+      failure_[at] =
+          d_.fail_kind[at] == 2
+              ? fmt::format("Euler kinematics singular at t = {:.6g} s: |theta| reached pi/2 (lane {})",
+                            d_.fail_time[at], b)
+              : fmt::format("non-finite state at t = {:.6g} s (lane {})", d_.fail_time[at], b);
+    }
+  }
+}
+
+std::string BatchPlant::InstructionSet() {
+  const Isa i = Chosen();
+  return i == Isa::Avx512 ? "avx512f" : i == Isa::Avx2 ? "avx2" : "sse2";
+}
+
+int BatchPlant::LaneWidth() {
+  const Isa i = Chosen();
+  return i == Isa::Avx512 ? 8 : i == Isa::Avx2 ? 4 : 2;
+}
+
+}  // namespace rovbench
