@@ -109,12 +109,14 @@ Vec12 RunScalar(const LaneSetup& l) {
 class BatchPlantIsa : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    const std::string isa = GetParam();
-    const bool has = isa == "avx512f" ? __builtin_cpu_supports("avx512f")
-                     : isa == "avx2"  ? __builtin_cpu_supports("avx2")
-                                      : __builtin_cpu_supports("sse2");
-    if (!has) GTEST_SKIP() << "this CPU has no " << isa;
-    setenv("ROVBENCH_SIMD", isa.c_str(), 1);
+    // The plant's own detection decides (it also asks whether the OS saves the wider registers).
+    setenv("ROVBENCH_SIMD", GetParam().c_str(), 1);
+    try {
+      BatchPlant::InstructionSet();
+    } catch (const InputError&) {
+      unsetenv("ROVBENCH_SIMD");
+      GTEST_SKIP() << "this CPU has no " << GetParam();
+    }
   }
   void TearDown() override { unsetenv("ROVBENCH_SIMD"); }
 };
