@@ -6,7 +6,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -53,14 +52,6 @@ int List(const SuiteFlags& f) {
   return 0;
 }
 
-void WriteText(const std::string& path, const std::string& text) {
-  WriteFileAtomically(path, [&](const std::string& tmp) {
-    std::ofstream os(tmp, std::ios::binary);
-    os << text;
-    if (!os.flush()) throw IoError(fmt::format("{}: could not write", path));
-  });
-}
-
 int Run(const SuiteFlags& f) {
   if (f.out.empty()) throw InputError("--out: required (the directory for scorecard.json and report.html)");
   if (f.threads < 1) throw InputError(fmt::format("--threads: must be >= 1, got {}", f.threads));
@@ -71,7 +62,7 @@ int Run(const SuiteFlags& f) {
   suite = SelectScenarios(
       suite, f.scenarios.empty() ? std::vector<std::string>{} : SplitNames(f.scenarios, "--scenarios"));
   const std::optional<ControllerSpec> external = LoadExternal(f.external);
-  if (external && f.controller_opt->count() > 0 && f.external.request.plugins.empty())
+  if (external && f.controller_opt->count() > 0)
     throw InputError("--controller: not with --exec or --python (they name the controller)");
   ControllerSpec spec;
   if (external) {
@@ -81,9 +72,6 @@ int Run(const SuiteFlags& f) {
     spec.preset = f.preset;
     ControllerLabel(spec);  // an unknown type or preset is bad input here, not at the first run
   }
-  std::filesystem::create_directories(f.out, ec);
-  if (ec) throw InputError(fmt::format("--out: cannot create {}: {}", f.out, ec.message()));
-
   SuiteRunOptions o;
   o.threads = f.threads;
   o.baseline = !f.no_baseline;
@@ -94,8 +82,7 @@ int Run(const SuiteFlags& f) {
     };
   }
   const SuiteResult r = RunSuite(suite, spec, IdentifyController(spec), o);
-  WriteSuiteFiles(f.out, r);
-  WriteText((std::filesystem::path(f.out) / "report.html").string(), SuiteReportHtml(suite, r));
+  WriteSuiteDirectory(f.out, suite, r);
   if (!f.quiet) {
     const Scorecard& c = r.scorecard;
     fmt::print("{} on {} v{}: score {:.1f}\n", c.controller.label, c.suite, c.suite_version, c.score);
@@ -122,7 +109,7 @@ int Compare(const SuiteFlags& f) {
     cards.emplace_back(path, ReadScorecard(path));
   }
   const std::string text = Leaderboard(cards, format);
-  if (!f.out.empty()) WriteText(f.out, text);
+  if (!f.out.empty()) WriteTextAtomically(f.out, text);
   if (!f.quiet) fmt::print("{}", text);
   return 0;
 }

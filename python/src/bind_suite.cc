@@ -6,7 +6,6 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,7 +16,6 @@
 #include "rovbench/app/external.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
-#include "rovbench/io/atomic_file.h"
 #include "rovbench/io/scorecard.h"
 #include "rovbench/io/suite_yaml.h"
 #include "rovbench/report/suite_report.h"
@@ -70,19 +68,7 @@ py::dict SuiteRunPy(const py::object& controller, const std::string& preset,
     // interleave on it: correct, but no faster than one thread.
     py::gil_scoped_release release;
     r = RunSuite(s, spec, IdentifyController(spec), o);
-    if (out) {
-      const std::string dir = Str(*out);
-      std::error_code ec;
-      fs::create_directories(dir, ec);
-      if (ec) throw InputError(fmt::format("suite_run: out: cannot create {}: {}", dir, ec.message()));
-      WriteSuiteFiles(dir, r);
-      const std::string html = SuiteReportHtml(s, r);
-      WriteFileAtomically((fs::path(dir) / "report.html").string(), [&](const std::string& tmp) {
-        std::ofstream os(tmp, std::ios::binary);
-        os << html;
-        if (!os.flush()) throw IoError(fmt::format("{}: could not write", dir));
-      });
-    }
+    if (out) WriteSuiteDirectory(Str(*out), s, r);
   }
   py::module_ json = py::module_::import("json");
   return py::dict("scorecard"_a = json.attr("loads")(ScorecardJson(r.scorecard)),

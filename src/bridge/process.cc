@@ -126,45 +126,50 @@ ChildProcess::ChildProcess(const std::string& command) {
 
 ChildProcess::~ChildProcess() { Terminate(std::chrono::seconds(0)); }
 
-void ChildProcess::ReadStderr() {
-  char buf[4096];
-  // Bounded per call so that a child flooding stderr cannot keep us here past a deadline.
-  for (int i = 0; i < 64 && !err_eof_; ++i) {
-    const ssize_t k = ::read(err_, buf, sizeof buf);
+namespace {
+
+// Reads what a non-blocking pipe has, appending to *buf, at most 64 reads and only while `more()`
+// holds (bounded, so that a child flooding a pipe cannot keep the caller past a deadline). Sets
+// *eof at the end of the stream or when the pipe is unusable; EAGAIN just ends this call.
+template <class More>
+void ReadAvailable(int fd, char* chunk, std::size_t chunk_size, std::string* buf, bool* eof, More more) {
+  for (int i = 0; i < 64 && !*eof && more(); ++i) {
+    const ssize_t k = ::read(fd, chunk, chunk_size);
     if (k > 0) {
-      err_buf_.append(buf, static_cast<std::size_t>(k));
-      if (err_buf_.size() > 4 * kStderrTail) {
-        err_buf_.erase(0, err_buf_.size() - 2 * kStderrTail);
-        err_cut_ = true;
-      }
+      buf->append(chunk, static_cast<std::size_t>(k));
     } else if (k == 0) {
-      err_eof_ = true;
+      *eof = true;
     } else if (errno == EINTR) {
       continue;
     } else {
-      // EAGAIN: nothing more for now; anything else means the pipe is unusable: stop reading it.
-      if (errno != EAGAIN && errno != EWOULDBLOCK) err_eof_ = true;
+      if (errno != EAGAIN && errno != EWOULDBLOCK) *eof = true;
       break;
     }
   }
 }
 
-void ChildProcess::Drain() {
-  char buf[65536];
-  // Stop reading stdout once a line is overlong: ReadLine then reports it.
-  for (int i = 0; i < 64 && !out_eof_ && out_buf_.size() <= kMaxLine; ++i) {
-    const ssize_t k = ::read(out_, buf, sizeof buf);
-    if (k > 0) {
-      out_buf_.append(buf, static_cast<std::size_t>(k));
-    } else if (k == 0) {
-      out_eof_ = true;
-    } else if (errno == EINTR) {
-      continue;
-    } else {
-      if (errno != EAGAIN && errno != EWOULDBLOCK) out_eof_ = true;
-      break;
+}  // namespace
+
+void ChildProcess::ReadStderr() {
+  char chunk[4096];
+  // Only the tail is kept: trimmed whenever it passes twice what is reported, between reads too.
+  auto trim = [&] {
+    if (err_buf_.size() > 4 * kStderrTail) {
+      err_buf_.erase(0, err_buf_.size() - 2 * kStderrTail);
+      err_cut_ = true;
     }
-  }
+  };
+  ReadAvailable(err_, chunk, sizeof chunk, &err_buf_, &err_eof_, [&] {
+    trim();
+    return true;
+  });
+  trim();
+}
+
+void ChildProcess::Drain() {
+  char chunk[65536];
+  // Stop reading stdout once a line is overlong: ReadLine then reports it.
+  ReadAvailable(out_, chunk, sizeof chunk, &out_buf_, &out_eof_, [&] { return out_buf_.size() <= kMaxLine; });
   ReadStderr();
 }
 

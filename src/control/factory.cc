@@ -291,7 +291,7 @@ std::string ControllerTypeOrigin(const std::string& type) {
 
 std::vector<std::string> ControllerPresets(const std::string& type) {
   RequireType(type);
-  if (const auto ext = FindRegistered(type); ext && !IsBuiltIn(type)) return ext->presets;
+  if (const auto ext = FindRegistered(type)) return ext->presets;  // never a built-in's name
   if (type == "pid-p") return {"tuned", "book"};
   if (type == "pd-gravity") return {"book"};
   // The book's laws come in three sets; the book simulates station keeping (Sect. 4.4.4).

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -74,6 +75,18 @@ void WriteFileAtomically(const std::string& path,
     fs::remove(tmp, ec);
     ThrowIoError("cannot write", path, err);
   }
+}
+
+void WriteTextAtomically(const std::string& path, const std::string& text) {
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (f == nullptr) ThrowIoError("cannot write", path, errno);
+    int err = 0;
+    if (std::fwrite(text.data(), 1, text.size(), f) != text.size()) err = errno;
+    // fclose flushes, so it can be the first to report a full disk.
+    if (std::fclose(f) != 0 && err == 0) err = errno;
+    if (err != 0) ThrowIoError("cannot write", path, err);
+  });
 }
 
 }  // namespace rovbench

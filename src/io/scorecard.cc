@@ -32,15 +32,6 @@ Json Metrics(const SuiteMetricValues& m) {
   return j;
 }
 
-void WriteText(const std::string& path, const std::string& text) {
-  WriteFileAtomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.flush();
-    if (!out) throw IoError(fmt::format("{}: cannot write", path));
-  });
-}
-
 std::string Cell(double v, const char* fmt_spec = "{:.4g}") {
   if (std::isnan(v)) return "-";
   if (std::isinf(v)) return "never";
@@ -214,9 +205,9 @@ std::string TimingJson(const SuiteTiming& t) {
 
 void WriteSuiteFiles(const std::string& dir, const SuiteResult& r) {
   const std::filesystem::path d(dir);
-  WriteText((d / "scorecard.json").string(), ScorecardJson(r.scorecard));
-  WriteText((d / "scorecard.md").string(), ScorecardMarkdown(r.scorecard));
-  WriteText((d / "timing.json").string(), TimingJson(r.timing));
+  WriteTextAtomically((d / "scorecard.json").string(), ScorecardJson(r.scorecard));
+  WriteTextAtomically((d / "scorecard.md").string(), ScorecardMarkdown(r.scorecard));
+  WriteTextAtomically((d / "timing.json").string(), TimingJson(r.timing));
   std::error_code ec;
   std::filesystem::create_directories(d / "runs", ec);
   if (ec) throw IoError(fmt::format("{}: cannot create directory: {}", (d / "runs").string(), ec.message()));

@@ -4,11 +4,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <numbers>
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#include "rovbench/common/errors.h"
+#include "rovbench/io/atomic_file.h"
+#include "rovbench/io/scorecard.h"
 
 namespace rovbench {
 
@@ -799,6 +804,14 @@ std::string SuiteReportHtml(const Suite& suite, const SuiteResult& result) {
   }
   h += "</body>\n</html>\n";
   return h;
+}
+
+void WriteSuiteDirectory(const std::string& dir, const Suite& suite, const SuiteResult& result) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot create the directory: {}", dir, ec.message()));
+  WriteSuiteFiles(dir, result);
+  WriteTextAtomically((std::filesystem::path(dir) / "report.html").string(), SuiteReportHtml(suite, result));
 }
 
 }  // namespace rovbench

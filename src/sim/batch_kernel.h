@@ -45,7 +45,7 @@ struct StepKernel {
 
 // M x for a 6x6 matrix (36 rows, entry (i, j) in row 6 i + j) of the pack whose block starts at m.
 template <class P>
-inline void MatVec6(const double* m, std::size_t, std::size_t o, const P (&x)[6], P (&y)[6]) {
+inline void MatVec6(const double* m, std::size_t o, const P (&x)[6], P (&y)[6]) {
   const double* b = m + (o / 8) * 36 * 8 + o % 8;
   for (int i = 0; i < 6; ++i) {
     P s = P::load_unaligned(b + (6 * i) * 8) * x[0];
@@ -57,9 +57,9 @@ inline void MatVec6(const double* m, std::size_t, std::size_t o, const P (&x)[6]
 // C(M, nu) nu of Fossen 2011 Thm. 3.2, as CoriolisForce in dynamics.cc: a = (M nu)_1..3,
 // b = (M nu)_4..6; f = [nu2 x a; nu1 x a + nu2 x b].
 template <class P>
-inline void Coriolis(const double* m, std::size_t stride, std::size_t o, const P (&nu)[6], P (&f)[6]) {
+inline void Coriolis(const double* m, std::size_t o, const P (&nu)[6], P (&f)[6]) {
   P mnu[6];
-  MatVec6(m, stride, o, nu, mnu);
+  MatVec6(m, o, nu, mnu);
   const P *a = mnu, *b = mnu + 3, *n1 = nu, *n2 = nu + 3;
   f[0] = n2[1] * a[2] - n2[2] * a[1];
   f[1] = n2[2] * a[0] - n2[0] * a[2];
@@ -72,7 +72,6 @@ inline void Coriolis(const double* m, std::size_t stride, std::size_t o, const P
 // x_dot = f(x) for the pack of lanes at offset o (StateDerivative of dynamics.cc).
 template <class P>
 inline void Rhs(const View& d, std::size_t o, const P (&x)[12], P (&xd)[12]) {
-  const std::size_t s = d.padded;
   // Row k of an array of `rows` rows, for this pack.
   auto ld = [&](const double* v, std::size_t rows, std::size_t k) -> P {
     return P::load_unaligned(v + ((o / 8) * rows + k) * 8 + o % 8);
@@ -112,16 +111,16 @@ inline void Rhs(const View& d, std::size_t o, const P (&x)[12], P (&xd)[12]) {
   const P ncd[6] = {
       -(w[1] * c2 - w[2] * c1), -(w[2] * c0 - w[0] * c2), -(w[0] * c1 - w[1] * c0), P(0.0), P(0.0), P(0.0)};
   P crb[6], ca[6], dl[6], dq[6], man[6];
-  Coriolis(d.m_rb, s, o, nu, crb);
-  Coriolis(d.m_a, s, o, nur, ca);
-  MatVec6(d.d_l, s, o, nur, dl);
+  Coriolis(d.m_rb, o, nu, crb);
+  Coriolis(d.m_a, o, nur, ca);
+  MatVec6(d.d_l, o, nur, dl);
   P q[6];
   for (int i = 0; i < 6; ++i) q[i] = xsimd::abs(nur[i]) * nur[i];
-  MatVec6(d.d_q, s, o, q, dq);
-  MatVec6(d.m_a, s, o, ncd, man);
+  MatVec6(d.d_q, o, q, dq);
+  MatVec6(d.m_a, o, ncd, man);
   for (int i = 0; i < 6; ++i) f[i] = f[i] - (crb[i] + ca[i] + (dl[i] + dq[i])) + man[i];
   P nd[6];
-  MatVec6(d.m_inv, s, o, f, nd);
+  MatVec6(d.m_inv, o, f, nd);
   for (int i = 0; i < 6; ++i) xd[6 + i] = nd[i];
 }
 

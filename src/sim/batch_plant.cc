@@ -28,8 +28,8 @@ constexpr int kPad = 8;  // the widest vector (AVX-512: 8 doubles)
 std::size_t At(std::size_t rows, std::size_t k, std::size_t b) { return ((b / 8) * rows + k) * 8 + b % 8; }
 
 // The instruction set to run: the best the CPU has of AVX-512, AVX2 and SSE2, or a lower one named by
-// ROVBENCH_SIMD (for measuring and testing each path on one machine). Read at every call: cheap
-// beside a step of the batch, and a test may change it.
+// ROVBENCH_SIMD (for measuring and testing each path on one machine). Read when a plant is made, so
+// that a test may change it between plants and a step never asks the environment.
 enum class Isa { Sse2, Avx2, Avx512 };
 
 Isa Chosen() {
@@ -94,6 +94,7 @@ BatchPlant::BatchPlant(std::vector<Model> models, const std::vector<Environment>
   d_.fail_time.assign(S, 0.0);
   d_.fail_kind.assign(S, 0);
   d_.margin_cos = models_[0].euler_margin_cos;
+  isa_ = static_cast<int>(Chosen());
   failure_.assign(static_cast<std::size_t>(lanes_), "");
   // Lanes past the last are copies of it, so that the padding computes nothing that could trap.
   for (int b = 0; b < P; ++b) {
@@ -169,7 +170,7 @@ void BatchPlant::Step(double t0, double h, int steps) {
                              d_.fail_time.data(),
                              d_.fail_kind.data(),
                              d_.margin_cos};
-  switch (Chosen()) {
+  switch (static_cast<Isa>(isa_)) {
     case Isa::Avx512:
       batch_detail::StepKernel{}(xsimd::avx512f{}, &v, t0, h, steps);
       break;

@@ -232,8 +232,7 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
       a.delivered = ThrusterWrench(model, u, &a.command_V);
       a.unmet = tau - a.delivered;
       a.unreachable.setZero();
-      a.saturated = (a.command_V.array() != u.array()).any() ||
-                    (a.command_V.array() >= model.vehicle.command_max_V.array()).any() ||
+      a.saturated = (a.command_V.array() >= model.vehicle.command_max_V.array()).any() ||
                     (a.command_V.array() <= model.vehicle.command_min_V.array()).any();
       controller.OnAllocation(a);
     } else {

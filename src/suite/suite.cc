@@ -117,7 +117,8 @@ void RunTask(const Suite& suite, const Prepared& p, const ControllerSpec& spec, 
   try {
     if (task.sample >= 0) {
       const SuiteFamily& f = *s.family;
-      std::mt19937_64 rng(SampleSeed(f.seed, static_cast<std::uint64_t>(task.sample)));
+      const std::uint64_t seed = SampleSeed(f.seed, static_cast<std::uint64_t>(task.sample));
+      std::mt19937_64 rng(seed);
       const Vehicle& nominal = s.plant_vehicle ? *s.plant_vehicle : suite.vehicle;
       DrawnSample d = Draw(p.families[idx], nominal, scenario, rng);
       if (!d.rejection.empty()) {
@@ -125,7 +126,7 @@ void RunTask(const Suite& suite, const Prepared& p, const ControllerSpec& spec, 
         return;
       }
       if (!scenario.noise_std.isZero(0.0) || scenario.observation != Observation::State)
-        d.scenario.noise_seed = SampleSeed(SampleSeed(f.seed, static_cast<std::uint64_t>(task.sample)), 0);
+        d.scenario.noise_seed = SampleSeed(seed, 0);
       drawn = std::make_unique<Model>(MakeModel(d.vehicle, "drawn vehicle"));
       plant = drawn.get();
       scenario = d.scenario;

@@ -73,7 +73,8 @@ std::vector<LaneSetup> Lanes(int n, std::uint64_t seed) {
 constexpr int kSegments = 30, kStepsPerSegment = 1000;
 constexpr double kH = 0.01;
 
-std::vector<Vec12> RunBatch(const std::vector<LaneSetup>& lanes) {
+// A batch of the lanes, each at its initial state.
+BatchPlant MakeBatch(const std::vector<LaneSetup>& lanes) {
   std::vector<Model> models;
   std::vector<Environment> envs;
   for (const LaneSetup& l : lanes) {
@@ -82,6 +83,11 @@ std::vector<Vec12> RunBatch(const std::vector<LaneSetup>& lanes) {
   }
   BatchPlant p(models, envs);
   for (int b = 0; b < p.size(); ++b) p.SetState(b, lanes[static_cast<std::size_t>(b)].x0);
+  return p;
+}
+
+std::vector<Vec12> RunBatch(const std::vector<LaneSetup>& lanes) {
+  BatchPlant p = MakeBatch(lanes);
   for (int k = 0; k < kSegments; ++k) {
     for (int b = 0; b < p.size(); ++b) p.HoldCommands(b, lanes[static_cast<std::size_t>(b)].commands[k]);
     p.Step(k * kStepsPerSegment * kH, kH, kStepsPerSegment);
@@ -161,14 +167,7 @@ TEST(BatchPlant, ALaneThatFailsStopsAloneWithItsTime) {
   lanes[1].x0.setZero();
   lanes[1].x0(4) = 1.5;   // pitch near pi/2 ...
   lanes[1].x0(10) = 2.0;  // ... and pitching up fast
-  std::vector<Model> models;
-  std::vector<Environment> envs;
-  for (const LaneSetup& l : lanes) {
-    models.push_back(l.model);
-    envs.push_back(l.env);
-  }
-  BatchPlant p(models, envs);
-  for (int b = 0; b < 3; ++b) p.SetState(b, lanes[static_cast<std::size_t>(b)].x0);
+  BatchPlant p = MakeBatch(lanes);
   p.Step(0.0, kH, 200);
   EXPECT_TRUE(p.failed(1));
   EXPECT_NE(p.failure(1).find("Euler kinematics singular at t = "), std::string::npos) << p.failure(1);

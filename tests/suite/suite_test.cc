@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 
 #include "rovbench/common/errors.h"
 #include "rovbench/io/scorecard.h"
@@ -218,6 +219,40 @@ TEST(SuiteFile, V1LoadsWithEveryScenarioTheIssueNames) {
   // The same file hashes the same.
   EXPECT_EQ(LoadSuite(std::string(ROVBENCH_SOURCE_DIR) + "/suites/rovbench-v1.yaml").content_hash,
             s.content_hash);
+}
+
+// v1's reference values are typed in the suite file (they must not move with the code), and
+// docs/suite.md says where they came from: the tuned PID-P's metrics on v1 rounded to two significant
+// figures, with floors. This recomputes them, and the docs' worked example, from a run.
+TEST(SuiteFile, V1ReferenceValuesAreThePidPMetricsRounded) {
+  const Suite suite = LoadSuite(std::string(ROVBENCH_SOURCE_DIR) + "/suites/rovbench-v1.yaml");
+  SuiteRunOptions o;
+  o.threads = 2;
+  o.baseline = false;
+  o.keep_logs = false;
+  const SuiteResult r = RunSuite(suite, ControllerSpec{}, ControllerIdentity{}, o);
+  const std::map<std::string, double> floors = {
+      {"position_steady_state", 0.01}, {"heading_iae", 0.1},     {"heading_rms", 0.01},   {"max_roll", 0.01},
+      {"position_max", 0.01},          {"position_settling", 1}, {"heading_settling", 1}, {"effort", 10},
+      {"position_rms", 0.01},          {"position_iae", 0.1}};
+  auto round2 = [](double x) {
+    const double e = std::pow(10.0, std::floor(std::log10(std::abs(x))) - 1);
+    return std::round(x / e) * e;
+  };
+  for (std::size_t i = 0; i < suite.scenarios.size(); ++i) {
+    const ScenarioScore& sc = r.scorecard.scenarios[i];
+    EXPECT_TRUE(sc.success) << sc.name << ": " << sc.failure;
+    for (const auto& [m, ref] : suite.scenarios[i].reference) {
+      const std::string name = SuiteMetrics()[static_cast<std::size_t>(m)].name;
+      ASSERT_EQ(floors.count(name), 1u) << name;
+      const double expected = std::max(round2(sc.metrics[static_cast<std::size_t>(m)]), floors.at(name));
+      EXPECT_NEAR(ref, expected, 1e-9 * expected) << sc.name << "." << name;
+    }
+  }
+  // docs/suite.md's worked example: book_task scores 62.7 (to its one decimal).
+  EXPECT_EQ(r.scorecard.scenarios[0].name, "book_task");
+  EXPECT_NEAR(r.scorecard.scenarios[0].score, 62.7, 0.05);
+  EXPECT_NEAR(r.scorecard.score, 59.6, 0.05);  // the leaderboard's and the docs' pid-p figure
 }
 
 TEST(SuiteFile, ErrorsNameTheFileLineAndKey) {

@@ -13,4 +13,8 @@ namespace rovbench {
 void WriteFileAtomically(const std::string& path,
                          const std::function<void(const std::string& tmp_path)>& write);
 
+/// `text` as the whole content of `path`, written the same way. IoError naming the path when the
+/// system refuses the write (a full disk reported at close included).
+void WriteTextAtomically(const std::string& path, const std::string& text);
+
 }  // namespace rovbench

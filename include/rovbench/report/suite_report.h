@@ -42,4 +42,9 @@ inline constexpr std::size_t kSuiteReportMaxPolylinePoints = 1500;
 /// without them). Deterministic: the same inputs give the same bytes.
 std::string SuiteReportHtml(const Suite& suite, const SuiteResult& result);
 
+/// What `rovbench suite run --out DIR` and rovbench.suite_run(out=DIR) write: the directory (created,
+/// InputError naming it when it cannot be), WriteSuiteFiles's files (io/scorecard.h) and report.html,
+/// each file whole or not at all.
+void WriteSuiteDirectory(const std::string& dir, const Suite& suite, const SuiteResult& result);
+
 }  // namespace rovbench

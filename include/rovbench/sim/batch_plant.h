@@ -55,9 +55,9 @@ class BatchPlant {
   /// "" or the reason with the time, as the scalar plant's RunError would say it.
   const std::string& failure(int lane) const { return failure_[static_cast<std::size_t>(lane)]; }
 
-  /// The instruction set the lanes run on: "avx512f", "avx2" or "sse2", the best the CPU has, or a
+  /// The instruction set lanes run on: "avx512f", "avx2" or "sse2", the best the CPU has, or a
   /// lower one named by the environment variable ROVBENCH_SIMD (InputError for a name that is not one
-  /// of those or that the CPU lacks).
+  /// of those or that the CPU lacks). A plant takes it when it is constructed.
   static std::string InstructionSet();
   /// Doubles per vector register of that instruction set (8, 4 or 2).
   static int LaneWidth();
@@ -81,6 +81,7 @@ class BatchPlant {
 
  private:
   int lanes_ = 0, thrusters_ = 0;
+  int isa_ = 0;  ///< the instruction set, chosen at construction (batch_plant.cc's Isa)
   std::vector<Model> models_;
   std::vector<Environment> environments_;
   Data d_;
