@@ -7,8 +7,11 @@
 #include <random>
 #include <vector>
 
+#include "rovbench/control/controllers.h"
 #include "rovbench/model/vehicle.h"
+#include "rovbench/sim/batch_closed_loop.h"
 #include "rovbench/sim/batch_plant.h"
+#include "rovbench/sim/control_scenario.h"
 #include "rovbench/sim/integrator.h"
 #include "rovbench/sim/plant.h"
 
@@ -83,6 +86,30 @@ void BM_BatchRk4Step(benchmark::State& st) {
   st.SetLabel(BatchPlant::InstructionSet());
 }
 BENCHMARK(BM_BatchRk4Step)->Arg(8)->Arg(64)->Arg(1024);
+
+// The book's 300 s task in closed loop with the tuned PID-P and the pseudo-inverse, B vehicles at
+// once (sim/batch_closed_loop.h): controller, allocation, metrics and plant on the lanes. Against
+// BM_ClosedLoop300s_PidP (one vehicle, logging every sample) and BM_Rk4Plant300s (bare RK4).
+void BM_BatchClosedLoop300s_PidP(benchmark::State& st) {
+  const int B = static_cast<int>(st.range(0));
+  const Model m = MakeModel(BenchmarkVehicle());
+  const Allocator allocator(m, AllocationMethod::PseudoInverse);
+  const ClosedLoopScenario sc = BookTaskScenario();
+  std::vector<PidPController> controllers(static_cast<std::size_t>(B),
+                                          PidPController(m, PidPGains::Tuned(m)));
+  std::vector<BatchLane> lanes;
+  for (int b = 0; b < B; ++b) {
+    Environment env;
+    env.current_ned_m_s = Vec3(0.01 * b, 0.0, 0.0);  // lanes that differ
+    lanes.push_back({&m, &controllers[static_cast<std::size_t>(b)], &allocator, env, Vec12::Zero()});
+  }
+  for (auto _ : st) benchmark::DoNotOptimize(RunBatchClosedLoop(sc, lanes));
+  st.counters["ms_per_vehicle"] =
+      benchmark::Counter(1e-3 * static_cast<double>(B) * static_cast<double>(st.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.SetLabel(BatchPlant::InstructionSet());
+}
+BENCHMARK(BM_BatchClosedLoop300s_PidP)->Arg(8)->Arg(64)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rovbench

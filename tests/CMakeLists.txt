@@ -34,6 +34,7 @@ rovbench_test(test_sim
   sim/observation_test.cc
   sim/tethered_plant_test.cc
   sim/batch_plant_test.cc
+  sim/batch_closed_loop_test.cc
 )
 rovbench_test(test_navigation
   navigation/sensors_test.cc

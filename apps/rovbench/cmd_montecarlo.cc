@@ -37,8 +37,22 @@ struct MonteCarloFlags {
   long samples = 100;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string seed = "1";  // text: CLI11 would wrap "-1" around to 2^64 - 1
+  std::string batch = "auto";
   bool quiet = false;
 };
+
+// --batch auto|off|B.
+long ParseBatch(const std::string& text) {
+  if (text == "auto") return kBatchAuto;
+  if (text == "off") return kBatchOff;
+  long v = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || ptr != end || v < 1 || v > 1000000) {
+    throw InputError(fmt::format("--batch: '{}' is not auto, off or a lane count from 1 to 1000000", text));
+  }
+  return v;
+}
 
 // A decimal integer in [0, 2^64).
 std::uint64_t ParseSeed(const std::string& text) {
@@ -90,6 +104,7 @@ class ProgressBar {
 
 int Run(const MonteCarloFlags& f) {
   const std::uint64_t seed = ParseSeed(f.seed);
+  const long batch = ParseBatch(f.batch);
   if (f.samples < 1) throw InputError(fmt::format("--samples: must be >= 1, got {}", f.samples));
   if (f.threads < 1) throw InputError(fmt::format("--threads: must be >= 1, got {}", f.threads));
   if (f.design != "nominal" && f.design != "drawn") {
@@ -104,6 +119,7 @@ int Run(const MonteCarloFlags& f) {
   MonteCarloOptions o;
   o.samples = f.samples;
   o.threads = f.threads;
+  o.batch = batch;
   o.seed = seed;
   o.allocation = file.allocation;
   o.allocation_weights = file.allocation_weights;
@@ -213,6 +229,9 @@ Action AddMonteCarlo(CLI::App& app) {
   c->add_option("--threads", f->threads,
                 "Worker threads (default: the hardware's); results do not depend on it");
   c->add_option("--seed", f->seed, "Study seed (1); sample i uses SplitMix64(seed, i)");
+  c->add_option("--batch", f->batch,
+                "auto (default): run samples in batches on the SIMD lanes (docs/batch.md); off: one at a "
+                "time on the scalar loop; or a batch size. Results do not depend on the size");
   c->add_option(
       "--design", f->design,
       "nominal (default): controllers are designed on the nominal vehicle; drawn: on each drawn one");

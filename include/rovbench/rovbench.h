@@ -62,6 +62,7 @@
 #include "rovbench/report/montecarlo_report.h"
 #include "rovbench/report/plot.h"
 #include "rovbench/report/suite_report.h"
+#include "rovbench/sim/batch_closed_loop.h"
 #include "rovbench/sim/batch_plant.h"
 #include "rovbench/sim/closed_loop.h"
 #include "rovbench/sim/control_scenario.h"

@@ -273,6 +273,7 @@ Allocator::Allocator(const Model& model, AllocationMethod method, const VecX& we
   }
   lo_ = model.vehicle.command_min_V;
   hi_ = model.vehicle.command_max_V;
+  aware_ = true;
   for (int i = 0; i < n; ++i) {
     const double e = h.effectiveness(i);
     if (!(e >= 0.0 && e <= 1.0) || !std::isfinite(h.fixed_thrust_N(i))) {

@@ -2,7 +2,7 @@
 # and closed loop, live runs and closed-loop metrics.
 add_rovbench_layer(sim
   SOURCES scenario.cc current.cc tether.cc plant.cc simulator.cc closed_loop.cc control_scenario.cc live.cc metrics.cc
-          batch_plant.cc batch_kernel_sse2.cc batch_kernel_avx2.cc batch_kernel_avx512.cc
+          batch_plant.cc batch_closed_loop.cc batch_kernel_sse2.cc batch_kernel_avx2.cc batch_kernel_avx512.cc
   PUBLIC rovbench::control rovbench::navigation Boost::headers
   PRIVATE fmt::fmt)
 target_include_directories(rovbench_sim SYSTEM PRIVATE ${XSIMD_INCLUDE_DIR})

@@ -8,6 +8,7 @@
 
 #include <xsimd/xsimd.hpp>
 
+#include <cmath>
 #include <cstddef>
 
 namespace rovbench::batch_detail {
@@ -22,7 +23,7 @@ namespace rovbench::batch_detail {
 struct View {
   std::size_t padded;        // lanes, a multiple of 8
   double* x;                 // 12 rows: the state
-  const double* tau;         // 6 x padded: held wrench [N, N m]
+  double* tau;               // 6 x padded: held wrench [N, N m]
   const double* m_inv;       // 36 x padded, row-major per lane
   const double* m_rb;        // 36 x padded
   const double* m_a;         // 36 x padded
@@ -39,6 +40,76 @@ struct View {
 struct StepKernel {
   template <class Arch>
   void operator()(Arch, const View* d, double t0, double h, int steps) const;
+};
+
+// The batched closed loop (sim/batch_closed_loop.h): per controller sample, for every pack of lanes,
+// the controller law, the inverse allocation with clipping, the metrics of sim/metrics.h's
+// MetricStream, and the RK4 steps to the next sample. Every array has the packed layout of View.
+enum LoopLaw : int { kLawPidP = 0, kLawPdGravity = 1, kLawBackstepping = 2 };
+
+// Rows of LoopView::acc, per lane: MetricStream's running sums (batch_closed_loop.cc reads them back).
+enum AccRow : int {
+  kAccIae = 0,
+  kAccIse = 6,
+  kAccItae = 12,
+  kAccSsSum = 18,
+  kAccPast = 24,
+  kAccLastOutside = 30,  // sample index, -1 while never outside
+  kAccSettle = 36,       // time of the sample after the last one outside
+  kAccStep = 42,
+  kAccEPrev = 48,
+  kAccNormPrev = 54,
+  kAccNorm2Prev = 55,
+  kAccPosIae = 56,
+  kAccPosIse = 57,
+  kAccEffortAbs = 58,
+  kAccEffortSq = 59,
+  kAccPendAbs = 60,
+  kAccPendSq = 61,
+  kAccSaturated = 62,
+  kAccMaxRoll = 63,
+  kAccMaxPitch = 64,
+  kAccRows = 65
+};
+
+struct LoopView {
+  View plant;               // the lanes' plant (tau is written here each sample)
+  int law;                  // LoopLaw
+  int n;                    // thrusters
+  const double* gains;      // pid-p: kp, ki, kd, kv, integral bound (5 x 6 rows); pd: kp, kd; bs: k1, k2
+  const double* design_m;   // 36 rows: the controller's M (backstepping)
+  const double* design_dl;  // 36 rows: its D_L (backstepping)
+  const double* design_dq;  // 36 rows: its D_Q (backstepping)
+  const double* design_g;   // 4 rows: its W - B, xm, ym, zm (pd-gravity, backstepping)
+  const double* pinv;       // 6 n rows: the allocator's inverse, entry (j, i) in row 6 j + i
+  const double* amap;       // 6 n rows: the allocator's T F_T, entry (i, j) in row n i + j
+  const double* alo;        // n rows: the allocator's limits [V]
+  const double* ahi;        // n rows
+  const double* pmap;       // 6 n rows: the plant's T F_T
+  const double* plo;        // n rows: the plant's limits [V]
+  const double* phi;        // n rows
+  const double* dist;       // 6 rows: constant body disturbance [N, N m]
+  double* integral;         // 6 rows: PID-P's integral of the error
+  double* hold;             // 1 row: PID-P's integrator held (1) after an unmet wrench
+  double* acc;              // kAccRows rows
+};
+
+struct SampleIn {
+  long k;            // sample index
+  double t;          // t_k [s]
+  double t_prev;     // t_k-1 [s] (k > 0)
+  double ctrl_dt;    // what the controller is told: 0 at k = 0, else the period [s]
+  bool last;         // k = N - 1: no step follows
+  bool ss_window;    // t_k >= 0.9 t_end
+  double ref[18];    // eta_d, eta_d_dot, eta_d_ddot at t_k
+  double target[6];  // eta_d at the last sample
+  double h;          // RK4 step [s]
+  int substeps;      // RK4 steps to the next sample
+};
+
+struct LoopKernel {
+  template <class Arch>
+  void operator()(Arch, const LoopView* d, const SampleIn* s) const;
 };
 
 #ifdef ROVBENCH_BATCH_KERNEL_DEFINITIONS
@@ -124,49 +195,360 @@ inline void Rhs(const View& d, std::size_t o, const P (&x)[12], P (&xd)[12]) {
   for (int i = 0; i < 6; ++i) xd[6 + i] = nd[i];
 }
 
+// `steps` RK4 steps of the pack at offset o from t0, for the lanes in `running` (updated as lanes stop).
+template <class P, class M>
+inline void Rk4Pack(const View& dv, std::size_t o, P (&x)[12], M& running, double t0, double h, int steps) {
+  constexpr std::size_t W = P::size;
+  const View* d = &dv;
+  const P h2(0.5 * h), h6(h / 6.0), h3(h / 3.0), hh(h), margin(d->margin_cos);
+  for (int k = 0; k < steps && xsimd::any(running); ++k) {
+    P k1[12], k2[12], k3[12], k4[12], y[12];
+    Rhs(*d, o, x, k1);
+    for (int i = 0; i < 12; ++i) y[i] = x[i] + h2 * k1[i];
+    Rhs(*d, o, y, k2);
+    for (int i = 0; i < 12; ++i) y[i] = x[i] + h2 * k2[i];
+    Rhs(*d, o, y, k3);
+    for (int i = 0; i < 12; ++i) y[i] = x[i] + hh * k3[i];
+    Rhs(*d, o, y, k4);
+    for (int i = 0; i < 12; ++i) y[i] = x[i] + h6 * k1[i] + h3 * k2[i] + h3 * k3[i] + h6 * k4[i];
+    // The scalar plant's checks, on the whole pack: finite, and away from the Euler singularity.
+    auto finite = xsimd::isfinite(y[0]);
+    for (int i = 1; i < 12; ++i) finite = finite && xsimd::isfinite(y[i]);
+    const auto good = running && finite && (xsimd::abs(xsimd::cos(y[4])) >= margin);
+    if (xsimd::any(running && !good)) {
+      // Rare: record the lanes that stop here; they keep their last good state.
+      alignas(64) double was[W], now[W], fin[W];
+      xsimd::select(running, P(1.0), P(0.0)).store_aligned(was);
+      xsimd::select(good, P(1.0), P(0.0)).store_aligned(now);
+      xsimd::select(finite, P(1.0), P(0.0)).store_aligned(fin);
+      for (std::size_t l = 0; l < W; ++l) {
+        if (was[l] != 0.0 && now[l] == 0.0) {
+          d->ok[o + l] = 0.0;
+          d->fail_time[o + l] = t0 + static_cast<double>(k + 1) * h;
+          d->fail_kind[o + l] = fin[l] != 0.0 ? 2 : 1;
+        }
+      }
+      running = good;
+    }
+    for (int i = 0; i < 12; ++i) x[i] = xsimd::select(running, y[i], x[i]);
+  }
+}
+
 template <class Arch>
 void StepKernel::operator()(Arch, const View* d, double t0, double h, int steps) const {
   using P = xsimd::batch<double, Arch>;
   constexpr std::size_t W = P::size;
-  const std::size_t s = d->padded;
-  const P h2(0.5 * h), h6(h / 6.0), h3(h / 3.0), hh(h), margin(d->margin_cos);
-  for (std::size_t o = 0; o < s; o += W) {
+  for (std::size_t o = 0; o < d->padded; o += W) {
     P x[12];
     double* xb = d->x + (o / 8) * 12 * 8 + o % 8;
     for (int i = 0; i < 12; ++i) x[i] = P::load_unaligned(xb + i * 8);
     auto running = P::load_unaligned(d->ok + o) != P(0.0);
-    for (int k = 0; k < steps && xsimd::any(running); ++k) {
-      P k1[12], k2[12], k3[12], k4[12], y[12];
-      Rhs(*d, o, x, k1);
-      for (int i = 0; i < 12; ++i) y[i] = x[i] + h2 * k1[i];
-      Rhs(*d, o, y, k2);
-      for (int i = 0; i < 12; ++i) y[i] = x[i] + h2 * k2[i];
-      Rhs(*d, o, y, k3);
-      for (int i = 0; i < 12; ++i) y[i] = x[i] + hh * k3[i];
-      Rhs(*d, o, y, k4);
-      for (int i = 0; i < 12; ++i) y[i] = x[i] + h6 * k1[i] + h3 * k2[i] + h3 * k3[i] + h6 * k4[i];
-      // The scalar plant's checks, on the whole pack: finite, and away from the Euler singularity.
-      auto finite = xsimd::isfinite(y[0]);
-      for (int i = 1; i < 12; ++i) finite = finite && xsimd::isfinite(y[i]);
-      const auto good = running && finite && (xsimd::abs(xsimd::cos(y[4])) >= margin);
-      if (xsimd::any(running && !good)) {
-        // Rare: record the lanes that stop here; they keep their last good state.
-        alignas(64) double was[W], now[W], fin[W];
-        xsimd::select(running, P(1.0), P(0.0)).store_aligned(was);
-        xsimd::select(good, P(1.0), P(0.0)).store_aligned(now);
-        xsimd::select(finite, P(1.0), P(0.0)).store_aligned(fin);
-        for (std::size_t l = 0; l < W; ++l) {
-          if (was[l] != 0.0 && now[l] == 0.0) {
-            d->ok[o + l] = 0.0;
-            d->fail_time[o + l] = t0 + static_cast<double>(k + 1) * h;
-            d->fail_kind[o + l] = fin[l] != 0.0 ? 2 : 1;
-          }
-        }
-        running = good;
-      }
-      for (int i = 0; i < 12; ++i) x[i] = xsimd::select(running, y[i], x[i]);
-    }
+    Rk4Pack(*d, o, x, running, t0, h, steps);
     for (int i = 0; i < 12; ++i) x[i].store_unaligned(xb + i * 8);
+  }
+}
+
+// WrapAngle of common/angles.h, on a pack: the remainder is taken per lane (std::remainder, as the
+// scalar code does) only where an angle is outside (-pi, pi], which a controller rarely sees.
+// static: internal linkage, so that no other unit shares this code (see View).
+template <class P>
+static inline P WrapPack(P a) {
+  constexpr double kPi = 3.141592653589793238462643383279502884;
+  const auto inside = (a > P(-kPi)) && (a <= P(kPi));
+  if (xsimd::all(inside)) return a;
+  alignas(64) double v[P::size];
+  a.store_aligned(v);
+  for (std::size_t l = 0; l < P::size; ++l) {
+    if (v[l] > -kPi && v[l] <= kPi) continue;
+    const double w = std::remainder(v[l], 2.0 * kPi);
+    v[l] = w <= -kPi ? w + 2.0 * kPi : w;
+  }
+  return P::load_aligned(v);
+}
+
+template <class Arch>
+void LoopKernel::operator()(Arch, const LoopView* lv, const SampleIn* s) const {
+  using P = xsimd::batch<double, Arch>;
+  constexpr std::size_t W = P::size;
+  const View& d = lv->plant;
+  const int n = lv->n;
+  const auto un = static_cast<std::size_t>(n);
+  for (std::size_t o = 0; o < d.padded; o += W) {
+    auto running = P::load_unaligned(d.ok + o) != P(0.0);
+    if (!xsimd::any(running)) continue;
+    const std::size_t pack = o / 8, lane = o % 8;
+    auto ld = [&](const double* v, std::size_t rows, std::size_t k) -> P {
+      return P::load_unaligned(v + (pack * rows + k) * 8 + lane);
+    };
+    auto st = [&](double* v, std::size_t rows, std::size_t k, P value) {
+      value.store_unaligned(v + (pack * rows + k) * 8 + lane);
+    };
+    P x[12];
+    double* xb = d.x + pack * 12 * 8 + lane;
+    for (int i = 0; i < 12; ++i) x[i] = P::load_unaligned(xb + i * 8);
+    const P* eta = x;
+    const P* nu = x + 6;
+    // The pose error e = eta_d - eta, angles wrapped (control/controller.h PoseError).
+    P e[6];
+    for (int i = 0; i < 6; ++i) e[i] = P(s->ref[i]) - eta[i];
+    for (int i = 3; i < 6; ++i) e[i] = WrapPack(e[i]);
+    const auto [sf, cf] = xsimd::sincos(eta[3]);
+    const auto [sth, cth] = xsimd::sincos(eta[4]);
+    const auto [sp, cp] = xsimd::sincos(eta[5]);
+    // R (Eq. 1.15, erratum 2), row-major.
+    const P r00 = cp * cth, r01 = -sp * cf + cp * sth * sf, r02 = sp * sf + cp * cf * sth;
+    const P r10 = sp * cth, r11 = cp * cf + sf * sth * sp, r12 = -cp * sf + sth * sp * cf;
+    const P r20 = -sth, r21 = cth * sf, r22 = cth * cf;
+    auto Rv = [&](const P* v, P* out) {
+      out[0] = r00 * v[0] + r01 * v[1] + r02 * v[2];
+      out[1] = r10 * v[0] + r11 * v[1] + r12 * v[2];
+      out[2] = r20 * v[0] + r21 * v[1] + r22 * v[2];
+    };
+    auto RTv = [&](const P* v, P* out) {
+      out[0] = r00 * v[0] + r10 * v[1] + r20 * v[2];
+      out[1] = r01 * v[0] + r11 * v[1] + r21 * v[2];
+      out[2] = r02 * v[0] + r12 * v[1] + r22 * v[2];
+    };
+    // eta_dot = J(eta) nu (Eq. 1.25), as control_detail::EarthRates.
+    P ed[6];
+    Rv(nu, ed);
+    {
+      const P inv_ct = P(1.0) / cth;
+      ed[3] = nu[3] + (sf * nu[4] + cf * nu[5]) * sth * inv_ct;
+      ed[4] = cf * nu[4] - sf * nu[5];
+      ed[5] = (sf * nu[4] + cf * nu[5]) * inv_ct;
+    }
+    // g(eta) of the controller's model (Eq. 1.33), where the law needs it.
+    auto restoring = [&](P* g) {
+      const P wb = ld(lv->design_g, 4, 0), xm = ld(lv->design_g, 4, 1), ym = ld(lv->design_g, 4, 2),
+              zm = ld(lv->design_g, 4, 3);
+      g[0] = wb * sth;
+      g[1] = -(wb * cth * sf);
+      g[2] = -(wb * cth * cf);
+      g[3] = -ym * cth * cf + zm * cth * sf;
+      g[4] = zm * sth + xm * cth * cf;
+      g[5] = -xm * cth * sf - ym * sth;
+    };
+    // J(eta)^T v = [R^T v1; T_theta^T v2] (T_theta of Eq. 1.24).
+    auto JTv = [&](const P* v, P* out) {
+      RTv(v, out);
+      const P tt = sth / cth;
+      out[3] = v[3];
+      out[4] = sf * tt * v[3] + cf * v[4] + sf / cth * v[5];
+      out[5] = cf * tt * v[3] - sf * v[4] + cf / cth * v[5];
+    };
+    P tau[6];
+    if (lv->law == kLawPidP) {
+      // control/controllers.h PidPController::Update with the allocation's feedback in `hold`.
+      const auto integrate = ld(lv->hold, 1, 0) == P(0.0);
+      const P dt(s->ctrl_dt);
+      P integ[6];
+      for (int i = 0; i < 6; ++i) {
+        const P bound = ld(lv->gains, 30, static_cast<std::size_t>(24 + i));
+        P v = ld(lv->integral, 6, static_cast<std::size_t>(i));
+        P w = v + dt * e[i];
+        w = xsimd::select(w < -bound, -bound, xsimd::select(bound < w, bound, w));
+        integ[i] = xsimd::select(integrate, w, v);
+        st(lv->integral, 6, static_cast<std::size_t>(i), integ[i]);
+      }
+      P edc[6];
+      for (int i = 0; i < 6; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        const P rd(s->ref[6 + i]);
+        edc[i] = rd + ld(lv->gains, 30, u) * e[i] + ld(lv->gains, 30, 6 + u) * integ[i] -
+                 ld(lv->gains, 30, 12 + u) * (ed[i] - rd);
+      }
+      // nu_c = J^-1 eta_dot_c (T_theta^-1 of Eq. 4.13), as control_detail::BodyRates.
+      P nuc[6];
+      RTv(edc, nuc);
+      nuc[3] = edc[3] - sth * edc[5];
+      nuc[4] = cf * edc[4] + cth * sf * edc[5];
+      nuc[5] = -sf * edc[4] + cth * cf * edc[5];
+      for (int i = 0; i < 6; ++i)
+        tau[i] = ld(lv->gains, 30, 18 + static_cast<std::size_t>(i)) * (nuc[i] - nu[i]);
+    } else if (lv->law == kLawPdGravity) {
+      // PdGravityController::Update: J^T Kp e - J^T Kd J nu + g(eta) (Eq. 4.4, erratum 4).
+      P a[6], b[6], ja[6], jb[6], g[6];
+      for (int i = 0; i < 6; ++i) {
+        a[i] = ld(lv->gains, 12, static_cast<std::size_t>(i)) * e[i];
+        b[i] = ld(lv->gains, 12, 6 + static_cast<std::size_t>(i)) * ed[i];
+      }
+      JTv(a, ja);
+      JTv(b, jb);
+      restoring(g);
+      for (int i = 0; i < 6; ++i) tau[i] = ja[i] - jb[i] + g[i];
+    } else {
+      // BacksteppingController::Update with alpha_dot in closed form: alpha = J^-1 w,
+      // w = eta_d_dot - K1 z1, so alpha_dot = (d/dt J^-1) w + J^-1 w_dot with d/dt R^T = -S(nu2) R^T
+      // and the entries of T_theta^-1 differentiated along phi_dot, theta_dot.
+      P z1[6], w[6], wd[6], al[6], ad[6];
+      for (int i = 0; i < 6; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        const P k1 = ld(lv->gains, 12, u);
+        const P rd(s->ref[6 + i]);
+        z1[i] = -e[i];
+        w[i] = rd - k1 * z1[i];
+        wd[i] = P(s->ref[12 + i]) - k1 * (ed[i] - rd);
+      }
+      RTv(w, al);
+      al[3] = w[3] - sth * w[5];
+      al[4] = cf * w[4] + cth * sf * w[5];
+      al[5] = -sf * w[4] + cth * cf * w[5];
+      P rtwd[3];
+      RTv(wd, rtwd);
+      const P p = nu[3], q = nu[4], r = nu[5];
+      ad[0] = rtwd[0] - (q * al[2] - r * al[1]);
+      ad[1] = rtwd[1] - (r * al[0] - p * al[2]);
+      ad[2] = rtwd[2] - (p * al[1] - q * al[0]);
+      const P fd = ed[3], td = ed[4];
+      ad[3] = wd[3] - sth * wd[5] - cth * td * w[5];
+      ad[4] = cf * wd[4] + cth * sf * wd[5] - sf * fd * w[4] + (cth * cf * fd - sth * td * sf) * w[5];
+      ad[5] = -sf * wd[4] + cth * cf * wd[5] - cf * fd * w[4] - (sth * td * cf + cth * sf * fd) * w[5];
+      P z2[6];
+      for (int i = 0; i < 6; ++i) z2[i] = nu[i] - al[i];
+      // M alpha_dot + C(nu) alpha + D(nu) alpha + g - J^T z1 - K2 z2; C(nu) of the whole M
+      // (Fossen 2011 Thm. 3.2): C alpha = [alpha2 x a; alpha1 x a + alpha2 x b], [a; b] = M nu.
+      P mad[6], mnu[6], dla[6], dqa[6], g[6], jz[6], qa[6];
+      MatVec6(lv->design_m, o, ad, mad);
+      const P nu6[6] = {nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]};
+      MatVec6(lv->design_m, o, nu6, mnu);
+      MatVec6(lv->design_dl, o, al, dla);
+      for (int i = 0; i < 6; ++i) qa[i] = xsimd::abs(nu[i]) * al[i];
+      MatVec6(lv->design_dq, o, qa, dqa);
+      restoring(g);
+      JTv(z1, jz);
+      const P *ma = mnu, *mb = mnu + 3, *a1 = al, *a2 = al + 3;
+      P c[6];
+      c[0] = a2[1] * ma[2] - a2[2] * ma[1];
+      c[1] = a2[2] * ma[0] - a2[0] * ma[2];
+      c[2] = a2[0] * ma[1] - a2[1] * ma[0];
+      c[3] = (a1[1] * ma[2] - a1[2] * ma[1]) + (a2[1] * mb[2] - a2[2] * mb[1]);
+      c[4] = (a1[2] * ma[0] - a1[0] * ma[2]) + (a2[2] * mb[0] - a2[0] * mb[2]);
+      c[5] = (a1[0] * ma[1] - a1[1] * ma[0]) + (a2[0] * mb[1] - a2[1] * mb[0]);
+      for (int i = 0; i < 6; ++i) {
+        tau[i] = mad[i] + c[i] + (dla[i] + dqa[i]) + g[i] - jz[i] -
+                 ld(lv->gains, 12, 6 + static_cast<std::size_t>(i)) * z2[i];
+      }
+    }
+    // A non-finite wrench never reaches the thrusters: the lane stops here, as the scalar harness's
+    // RunError does.
+    auto finite = xsimd::isfinite(tau[0]);
+    for (int i = 1; i < 6; ++i) finite = finite && xsimd::isfinite(tau[i]);
+    if (xsimd::any(running && !finite)) {
+      alignas(64) double was[W], fin[W];
+      xsimd::select(running, P(1.0), P(0.0)).store_aligned(was);
+      xsimd::select(finite, P(1.0), P(0.0)).store_aligned(fin);
+      for (std::size_t l = 0; l < W; ++l) {
+        if (was[l] != 0.0 && fin[l] == 0.0) {
+          d.ok[o + l] = 0.0;
+          d.fail_time[o + l] = s->t;
+          d.fail_kind[o + l] = 3;
+        }
+      }
+      running = running && finite;
+      for (int i = 0; i < 6; ++i) tau[i] = xsimd::select(finite, tau[i], P(0.0));
+    }
+    // Allocation (control/allocation.h, inverse methods): u = A^+ tau clipped to the limits; the
+    // wrench it delivers, what is unmet, and whether a command sits on a limit.
+    P usum_abs(0.0), usum_sq(0.0), pw[6];
+    auto saturated = P(0.0) != P(0.0);
+    P delivered[6];
+    for (int i = 0; i < 6; ++i) {
+      delivered[i] = P(0.0);
+      pw[i] = P(0.0);
+    }
+    for (std::size_t j = 0; j < un; ++j) {
+      P u = ld(lv->pinv, 6 * un, 6 * j) * tau[0];
+      for (std::size_t i = 1; i < 6; ++i) u = u + ld(lv->pinv, 6 * un, 6 * j + i) * tau[i];
+      const P lo = ld(lv->alo, un, j), hi = ld(lv->ahi, un, j);
+      u = xsimd::select(u < lo, lo, xsimd::select(hi < u, hi, u));
+      saturated = saturated || (u - lo <= P(1e-12)) || (hi - u <= P(1e-12));
+      usum_abs = usum_abs + xsimd::abs(u);
+      usum_sq = usum_sq + u * u;
+      const P plo = ld(lv->plo, un, j), phi = ld(lv->phi, un, j);
+      const P up = xsimd::select(u < plo, plo, xsimd::select(phi < u, phi, u));
+      for (std::size_t i = 0; i < 6; ++i) {
+        delivered[i] = delivered[i] + ld(lv->amap, 6 * un, un * i + j) * u;
+        pw[i] = pw[i] + ld(lv->pmap, 6 * un, un * i + j) * up;
+      }
+    }
+    if (lv->law == kLawPidP) {
+      // OnAllocation: the integrator stops while the limits leave a wrench unmet.
+      P un2(0.0);
+      for (int i = 0; i < 6; ++i) {
+        const P m = tau[i] - delivered[i];
+        un2 = un2 + m * m;
+      }
+      st(lv->hold, 1, 0, xsimd::select(un2 > P(1e-18), P(1.0), P(0.0)));
+    }
+    // The metrics of sample k (MetricStream::Add).
+    {
+      double* acc = lv->acc;
+      P ef[6];
+      for (int i = 0; i < 6; ++i) ef[i] = P(s->target[i]) - eta[i];
+      for (int i = 3; i < 6; ++i) ef[i] = WrapPack(ef[i]);
+      if (s->k == 0) {
+        for (int i = 0; i < 6; ++i) st(acc, kAccRows, kAccStep + static_cast<std::size_t>(i), ef[i]);
+      }
+      const P norm2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+      const P norm = xsimd::sqrt(norm2);
+      const P tk(s->t);
+      if (s->k > 0) {
+        const P t0(s->t_prev), dt(s->t - s->t_prev), half(0.5);
+        for (int i = 0; i < 6; ++i) {
+          const auto u = static_cast<std::size_t>(i);
+          const P ep = ld(acc, kAccRows, kAccEPrev + u);
+          st(acc, kAccRows, kAccIae + u,
+             ld(acc, kAccRows, kAccIae + u) + half * (xsimd::abs(ep) + xsimd::abs(e[i])) * dt);
+          st(acc, kAccRows, kAccIse + u,
+             ld(acc, kAccRows, kAccIse + u) + half * (ep * ep + e[i] * e[i]) * dt);
+          st(acc, kAccRows, kAccItae + u,
+             ld(acc, kAccRows, kAccItae + u) + half * (t0 * xsimd::abs(ep) + tk * xsimd::abs(e[i])) * dt);
+        }
+        st(acc, kAccRows, kAccPosIae,
+           ld(acc, kAccRows, kAccPosIae) + half * (ld(acc, kAccRows, kAccNormPrev) + norm) * dt);
+        st(acc, kAccRows, kAccPosIse,
+           ld(acc, kAccRows, kAccPosIse) + half * (ld(acc, kAccRows, kAccNorm2Prev) + norm2) * dt);
+        st(acc, kAccRows, kAccEffortAbs,
+           ld(acc, kAccRows, kAccEffortAbs) + ld(acc, kAccRows, kAccPendAbs) * dt);
+        st(acc, kAccRows, kAccEffortSq, ld(acc, kAccRows, kAccEffortSq) + ld(acc, kAccRows, kAccPendSq) * dt);
+      }
+      const P kprev(static_cast<double>(s->k - 1)), kk(static_cast<double>(s->k));
+      for (int i = 0; i < 6; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        if (s->ss_window) st(acc, kAccRows, kAccSsSum + u, ld(acc, kAccRows, kAccSsSum + u) + e[i]);
+        const P step = ld(acc, kAccRows, kAccStep + u);
+        const P past = ld(acc, kAccRows, kAccPast + u);
+        const P cand = -ef[i] * xsimd::select(step > P(0.0), P(1.0), P(-1.0));
+        st(acc, kAccRows, kAccPast + u, xsimd::select(past < cand, cand, past));
+        const P last = ld(acc, kAccRows, kAccLastOutside + u);
+        st(acc, kAccRows, kAccSettle + u,
+           xsimd::select(last == kprev, tk, ld(acc, kAccRows, kAccSettle + u)));
+        const auto outside = xsimd::abs(ef[i]) > P(0.02) * xsimd::abs(step);
+        st(acc, kAccRows, kAccLastOutside + u, xsimd::select(outside, kk, last));
+        st(acc, kAccRows, kAccEPrev + u, e[i]);
+      }
+      st(acc, kAccRows, kAccPendAbs, usum_abs);
+      st(acc, kAccRows, kAccPendSq, usum_sq);
+      st(acc, kAccRows, kAccSaturated,
+         ld(acc, kAccRows, kAccSaturated) + xsimd::select(saturated, P(1.0), P(0.0)));
+      const P roll = xsimd::abs(eta[3]), pitch = xsimd::abs(eta[4]);
+      const P mr = ld(acc, kAccRows, kAccMaxRoll), mp = ld(acc, kAccRows, kAccMaxPitch);
+      st(acc, kAccRows, kAccMaxRoll, xsimd::select(mr < roll, roll, mr));
+      st(acc, kAccRows, kAccMaxPitch, xsimd::select(mp < pitch, pitch, mp));
+      st(acc, kAccRows, kAccNormPrev, norm);
+      st(acc, kAccRows, kAccNorm2Prev, norm2);
+    }
+    // Zero-order hold: the plant's own saturation and map, plus the disturbance, over [t_k, t_k+1).
+    double* tau_out = d.tau;
+    for (int i = 0; i < 6; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      st(tau_out, 6, u, pw[i] + ld(lv->dist, 6, u));
+    }
+    if (!s->last) {
+      Rk4Pack(d, o, x, running, s->t, s->h, s->substeps);
+      for (int i = 0; i < 12; ++i) x[i].store_unaligned(xb + i * 8);
+    }
   }
 }
 

@@ -5,4 +5,5 @@
 
 namespace rovbench::batch_detail {
 template void StepKernel::operator()<xsimd::avx2>(xsimd::avx2, const View*, double, double, int) const;
+template void LoopKernel::operator()<xsimd::avx2>(xsimd::avx2, const LoopView*, const SampleIn*) const;
 }  // namespace rovbench::batch_detail

@@ -5,4 +5,5 @@
 
 namespace rovbench::batch_detail {
 template void StepKernel::operator()<xsimd::avx512f>(xsimd::avx512f, const View*, double, double, int) const;
+template void LoopKernel::operator()<xsimd::avx512f>(xsimd::avx512f, const LoopView*, const SampleIn*) const;
 }  // namespace rovbench::batch_detail

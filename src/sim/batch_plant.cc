@@ -96,11 +96,17 @@ BatchPlant::BatchPlant(std::vector<Model> models, const std::vector<Environment>
   d_.margin_cos = models_[0].euler_margin_cos;
   isa_ = static_cast<int>(Chosen());
   failure_.assign(static_cast<std::size_t>(lanes_), "");
-  // Lanes past the last are copies of it, so that the padding computes nothing that could trap.
-  for (int b = 0; b < P; ++b) {
-    const auto lane = static_cast<std::size_t>(std::min(b, lanes_ - 1));
-    const Model& m = models_[lane];
-    const Vehicle& v = m.vehicle;
+  for (int b = 0; b < lanes_; ++b) Pack(b);
+  for (int b = 0; b < lanes_; ++b) HoldCommands(b, VecX::Zero(thrusters_));
+}
+
+// Lane b's parameters into the packed arrays; lanes past the last are copies of it, so that the
+// padding computes nothing that could trap.
+void BatchPlant::Pack(int lane) {
+  const Model& m = models_[static_cast<std::size_t>(lane)];
+  const Vehicle& v = m.vehicle;
+  const Environment& e = environments_[static_cast<std::size_t>(lane)];
+  for (int b = lane; b < (lane == lanes_ - 1 ? d_.padded : lane + 1); ++b) {
     const auto at = static_cast<std::size_t>(b);
     for (int i = 0; i < 6; ++i) {
       for (int j = 0; j < 6; ++j) {
@@ -117,10 +123,50 @@ BatchPlant::BatchPlant(std::vector<Model> models, const std::vector<Environment>
     d_.restoring[At(4, 1, at)] = v.r_g_m.x() * W - v.r_b_m.x() * B;
     d_.restoring[At(4, 2, at)] = v.r_g_m.y() * W - v.r_b_m.y() * B;
     d_.restoring[At(4, 3, at)] = v.r_g_m.z() * W - v.r_b_m.z() * B;
-    const Environment& e = environments_[lane];
     for (int i = 0; i < 3; ++i) d_.current[At(3, static_cast<std::size_t>(i), at)] = e.current_ned_m_s(i);
+    d_.ok[at] = 1.0;
+    d_.fail_time[at] = 0.0;
+    d_.fail_kind[at] = 0;
   }
-  for (int b = 0; b < lanes_; ++b) HoldCommands(b, VecX::Zero(thrusters_));
+  failure_[static_cast<std::size_t>(lane)].clear();
+  HoldCommands(lane, VecX::Zero(thrusters_));
+}
+
+void BatchPlant::Replace(int lane, Model model, const Environment& environment) {
+  if (lane < 0 || lane >= lanes_) throw InputError(fmt::format("batched plant: no lane {}", lane));
+  if (model.vehicle.thruster_count() != thrusters_) {
+    throw InputError(fmt::format("batched plant: lane {}: {} thrusters, the batch has {}", lane,
+                                 model.vehicle.thruster_count(), thrusters_));
+  }
+  const std::string why = UnbatchableOption(model, environment);
+  if (!why.empty()) {
+    throw InputError(
+        fmt::format("batched plant: lane {}: {} does not batch; run it on the scalar plant", lane, why));
+  }
+  models_[static_cast<std::size_t>(lane)] = std::move(model);
+  environments_[static_cast<std::size_t>(lane)] = environment;
+  Pack(lane);
+}
+
+void BatchPlant::Restart(int lane, const Vec12& x) {
+  for (int b = lane; b < (lane == lanes_ - 1 ? d_.padded : lane + 1); ++b) {
+    const auto at = static_cast<std::size_t>(b);
+    d_.ok[at] = 1.0;
+    d_.fail_time[at] = 0.0;
+    d_.fail_kind[at] = 0;
+  }
+  failure_[static_cast<std::size_t>(lane)].clear();
+  SetState(lane, x);
+}
+
+void BatchPlant::HoldWrench(int lane, const Vec6& thrust_wrench) {
+  Vec6 tau = thrust_wrench;
+  const Disturbance& dist = environments_[static_cast<std::size_t>(lane)].disturbance;
+  if (dist.kind == Disturbance::Kind::Constant) tau += dist.constant;
+  for (int b = lane; b < (lane == lanes_ - 1 ? d_.padded : lane + 1); ++b) {
+    for (int i = 0; i < 6; ++i)
+      d_.tau[At(6, static_cast<std::size_t>(i), static_cast<std::size_t>(b))] = tau(i);
+  }
 }
 
 void BatchPlant::SetState(int lane, const Vec12& x) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <optional>
 
+#include "controller_step.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/common/random.h"
 #include "rovbench/sim/integrator.h"
@@ -137,7 +138,6 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
     Controller& c;
     ~StopGuard() { c.Stop(); }
   } stop_guard{controller};
-  const bool commands_out = controller.output() == ControllerOutput::Commands;
   Plant plant(model, sc.environment);
   OdeState x = plant.InitialState(sc.initial_state);
   AllocationResult a;
@@ -209,47 +209,8 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
                                      aware->capability().Describe()));
     }
     const Reference ref = sc.reference.At(t);
-    Vec6 tau;
-    if (commands_out) {
-      const VecX u = controller.UpdateCommands(t, k == 0 ? 0.0 : Ts, measured, ref);
-      if (u.size() != n) {
-        throw RunError(
-            fmt::format("controller '{}' returned {} thruster commands at t = {:.6g} s; the vehicle has {}",
-                        controller.name(), u.size(), t, n));
-      }
-      for (int i = 0; i < n; ++i) {
-        if (!std::isfinite(u(i))) {
-          throw RunError(
-              fmt::format("controller '{}' returned a non-finite command at t = {:.6g} s (thruster {} = {}); "
-                          "it was not sent "
-                          "to the thrusters",
-                          controller.name(), t, i + 1, u(i)));
-        }
-      }
-      // The controller allocates itself: the harness only saturates, and logs the wrench the commands
-      // ask for (before saturation) as the demand.
-      tau = model.thrust_map * u;
-      a.delivered = ThrusterWrench(model, u, &a.command_V);
-      a.unmet = tau - a.delivered;
-      a.unreachable.setZero();
-      a.saturated = (a.command_V.array() >= model.vehicle.command_max_V.array()).any() ||
-                    (a.command_V.array() <= model.vehicle.command_min_V.array()).any();
-      controller.OnAllocation(a);
-    } else {
-      tau = controller.Update(t, k == 0 ? 0.0 : Ts, measured, ref);
-    }
-    for (int i = 0; i < 6 && !commands_out; ++i) {
-      if (!std::isfinite(tau(i))) {
-        throw RunError(
-            fmt::format("controller '{}' returned a non-finite wrench at t = {:.6g} s (component {} = {}); "
-                        "it was not sent to the thrusters",
-                        controller.name(), t, i + 1, tau(i)));
-      }
-    }
-    if (!commands_out) {
-      (aware ? *aware : allocator).Allocate(tau, &a);
-      controller.OnAllocation(a);
-    }
+    const Vec6 tau = sim_detail::ControllerStep(model, controller, aware ? *aware : allocator, t,
+                                                k == 0 ? 0.0 : Ts, measured, ref, &a);
     if (ekf) filter->Predict(Ts, a.delivered);
     // Zero-order hold: the commands of sample k drive the plant over [t_k, t_k+1).
     plant.HoldCommands(a.command_V);
@@ -281,3 +242,52 @@ void RunClosedLoop(const Model& model, Controller& controller, const Allocator& 
 }
 
 }  // namespace rovbench
+
+namespace rovbench::sim_detail {
+
+Vec6 ControllerStep(const Model& model, Controller& controller, const Allocator& allocator, double t,
+                    double dt, const Vec12& measured, const Reference& ref, AllocationResult* out) {
+  AllocationResult& a = *out;
+  if (controller.output() == ControllerOutput::Commands) {
+    const int n = model.vehicle.thruster_count();
+    const VecX u = controller.UpdateCommands(t, dt, measured, ref);
+    if (u.size() != n) {
+      throw RunError(
+          fmt::format("controller '{}' returned {} thruster commands at t = {:.6g} s; the vehicle has {}",
+                      controller.name(), u.size(), t, n));
+    }
+    for (int i = 0; i < n; ++i) {
+      if (!std::isfinite(u(i))) {
+        throw RunError(
+            fmt::format("controller '{}' returned a non-finite command at t = {:.6g} s (thruster {} = {}); "
+                        "it was not sent "
+                        "to the thrusters",
+                        controller.name(), t, i + 1, u(i)));
+      }
+    }
+    // The controller allocates itself: the harness only saturates, and logs the wrench the commands
+    // ask for (before saturation) as the demand.
+    const Vec6 tau = model.thrust_map * u;
+    a.delivered = ThrusterWrench(model, u, &a.command_V);
+    a.unmet = tau - a.delivered;
+    a.unreachable.setZero();
+    a.saturated = (a.command_V.array() >= model.vehicle.command_max_V.array()).any() ||
+                  (a.command_V.array() <= model.vehicle.command_min_V.array()).any();
+    controller.OnAllocation(a);
+    return tau;
+  }
+  const Vec6 tau = controller.Update(t, dt, measured, ref);
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isfinite(tau(i))) {
+      throw RunError(
+          fmt::format("controller '{}' returned a non-finite wrench at t = {:.6g} s (component {} = {}); "
+                      "it was not sent to the thrusters",
+                      controller.name(), t, i + 1, tau(i)));
+    }
+  }
+  allocator.Allocate(tau, &a);
+  controller.OnAllocation(a);
+  return tau;
+}
+
+}  // namespace rovbench::sim_detail

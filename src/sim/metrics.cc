@@ -74,4 +74,66 @@ ClosedLoopMetrics ComputeMetrics(const ClosedLoopResult& r, double control_perio
   return m;
 }
 
+void MetricStream::Add(double tk, const Vec6& eta, const Vec6& eta_d, const VecX& u) {
+  const Vec6 e = PoseError(eta_d, eta);
+  const Vec6 ef = PoseError(target_, eta);
+  if (k_ == 0) step_ = ef;
+  const double norm = e.head<3>().norm(), norm2 = e.head<3>().squaredNorm();
+  if (k_ > 0) {
+    const double t0 = t_prev_, dt = tk - t0;
+    for (int i = 0; i < 6; ++i) {
+      DofMetrics& d = m_.dof[static_cast<std::size_t>(i)];
+      d.iae += 0.5 * (std::abs(e_prev_(i)) + std::abs(e(i))) * dt;
+      d.ise += 0.5 * (e_prev_(i) * e_prev_(i) + e(i) * e(i)) * dt;
+      d.itae += 0.5 * (t0 * std::abs(e_prev_(i)) + tk * std::abs(e(i))) * dt;
+    }
+    m_.position_iae += 0.5 * (norm_prev_ + norm) * dt;
+    position_ise_ += 0.5 * (norm2_prev_ + norm2) * dt;
+    // The previous sample's commands, held over [t_k-1, t_k): rectangle rule, in k order.
+    m_.effort_abs += effort_abs_pending_ * dt;
+    m_.effort_sq += effort_sq_pending_ * dt;
+  }
+  for (int i = 0; i < 6; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    if (tk >= 0.9 * t_end_) {
+      ss_sum_[j] += e(i);
+      ++ss_count_[j];
+    }
+    past_[j] = std::max(past_[j], -ef(i) * (step_(i) > 0 ? 1.0 : -1.0));
+    if (last_outside_[j] == k_ - 1) settle_time_[j] = tk;  // the sample after the last one outside
+    if (std::abs(ef(i)) > 0.02 * std::abs(step_(i))) last_outside_[j] = k_;
+  }
+  effort_abs_pending_ = u.cwiseAbs().sum();
+  effort_sq_pending_ = u.squaredNorm();
+  m_.max_abs_roll = std::max(m_.max_abs_roll, std::abs(eta(3)));
+  m_.max_abs_pitch = std::max(m_.max_abs_pitch, std::abs(eta(4)));
+  e_prev_ = e;
+  norm_prev_ = norm;
+  norm2_prev_ = norm2;
+  t_prev_ = tk;
+  ++k_;
+}
+
+ClosedLoopMetrics MetricStream::Finish(long saturated_samples, double control_period_s) {
+  ClosedLoopMetrics m = m_;
+  if (k_ == 0) return m;
+  for (int i = 0; i < 6; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    DofMetrics& d = m.dof[j];
+    d.error_2norm = std::sqrt(d.ise);
+    d.steady_state_error = ss_count_[j] > 0 ? ss_sum_[j] / static_cast<double>(ss_count_[j]) : e_prev_(i);
+    d.has_step = std::abs(step_(i)) > 1e-9;
+    if (d.has_step) {
+      d.overshoot_pct = 100.0 * past_[j] / std::abs(step_(i));
+      d.settling_time_s = last_outside_[j] < 0         ? 0.0
+                          : last_outside_[j] == k_ - 1 ? std::numeric_limits<double>::infinity()
+                                                       : settle_time_[j];
+    }
+  }
+  m.position_error_2norm = std::sqrt(position_ise_);
+  m.position_error_final = e_prev_.head<3>().norm();
+  m.time_saturated_s = static_cast<double>(saturated_samples) * control_period_s;
+  return m;
+}
+
 }  // namespace rovbench

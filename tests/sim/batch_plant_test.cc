@@ -12,32 +12,11 @@
 #include "rovbench/model/vehicle.h"
 #include "rovbench/sim/integrator.h"
 #include "rovbench/sim/plant.h"
+#include "sim/random_vehicle.h"
 #include "test_util.h"
 
 namespace rovbench {
 namespace {
-
-// The benchmark ROV with what the book's vehicle lacks: a centre of gravity off the origin, a full
-// symmetric added-mass matrix, weight and buoyancy that differ, and perturbed damping.
-Vehicle RandomVehicle(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Vehicle v = BenchmarkVehicle();
-  v.r_g_m = Vec3(0.02 * u(rng), 0.02 * u(rng), 0.02 + 0.02 * u(rng));
-  v.r_b_m = Vec3(0.02 * u(rng), 0.02 * u(rng), -0.3 + 0.05 * u(rng));
-  v.weight_N *= 1.0 + 0.02 * u(rng);
-  Mat6 a = v.added_mass;
-  for (int i = 0; i < 6; ++i) {
-    a(i, i) *= 1.0 + 0.3 * u(rng);
-    for (int j = i + 1; j < 6; ++j)
-      a(i, j) = a(j, i) = 0.05 * std::sqrt(a(i, i) * std::abs(v.added_mass(j, j))) * u(rng);
-  }
-  v.added_mass = a;
-  for (int i = 0; i < 6; ++i) {
-    v.linear_damping(i, i) *= 1.0 + 0.3 * u(rng);
-    v.quadratic_damping(i, i) *= 1.0 + 0.3 * u(rng);
-  }
-  return v;
-}
 
 struct LaneSetup {
   Model model;
@@ -51,7 +30,7 @@ std::vector<LaneSetup> Lanes(int n, std::uint64_t seed) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<LaneSetup> lanes;
   for (int b = 0; b < n; ++b) {
-    LaneSetup l{MakeModel(b == 0 ? BenchmarkVehicle() : RandomVehicle(rng)), {}, Vec12::Zero(), {}};
+    LaneSetup l{MakeModel(b == 0 ? BenchmarkVehicle() : test::RandomVehicle(rng)), {}, Vec12::Zero(), {}};
     l.env.current_ned_m_s = b % 3 == 0 ? Vec3::Zero() : Vec3(0.3 * u(rng), 0.3 * u(rng), 0.05 * u(rng));
     if (b % 4 == 1) {
       l.env.disturbance.kind = Disturbance::Kind::Constant;

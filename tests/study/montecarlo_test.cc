@@ -9,6 +9,8 @@
 #include <cstring>
 #include <numbers>
 #include <set>
+#include <utility>
+#include <vector>
 #include <thread>
 
 #include "rovbench/common/errors.h"
@@ -105,6 +107,71 @@ TEST(MonteCarlo, ThreadCountChangesNoBit) {
   EXPECT_EQ(iae.size(), one.samples.size());
 }
 
+// Batches of any size on any number of threads give the same bits: vectorised laws (PID-P,
+// backstepping) and a controller run per lane on the batched plant (fuzzy).
+TEST(MonteCarlo, BatchSizeAndThreadCountChangeNoBit) {
+  MonteCarloOptions o = Short(20.0);
+  o.samples = 13;
+  o.controllers = {Spec("pid-p"), Spec("backstepping"), Spec("fuzzy")};
+  Distribution speed = Dist(DistributionKind::TruncatedNormal, SpreadKind::Absolute, 0.05);
+  speed.centre = 0.1;
+  o.uncertainty.parameters.push_back({"current.speed_m_s", speed, ""});
+  o.uncertainty.parameters.push_back(
+      {"initial_state.psi", Dist(DistributionKind::Uniform, SpreadKind::Absolute, 0.3), ""});
+  o.batch = 1;
+  o.threads = 1;
+  const MonteCarloResult one = RunMonteCarlo(o);
+  for (const auto& [batch, threads] :
+       std::vector<std::pair<long, int>>{{5, 1}, {8, 2}, {kBatchAuto, 2}, {64, 1}}) {
+    o.batch = batch;
+    o.threads = threads;
+    EXPECT_TRUE(SameResults(one, RunMonteCarlo(o))) << "batch " << batch << ", " << threads << " threads";
+  }
+  for (const SampleResult& s : one.samples) {
+    for (const ControllerOutcome& oc : s.outcomes) EXPECT_TRUE(oc.ok) << oc.reason;
+  }
+}
+
+// The batched study agrees with the scalar one sample by sample. PID-P's closed loop barely
+// amplifies rounding (tests/sim/batch_closed_loop_test.cc measures ~1e-16 over 300 s), so every
+// metric agrees to 1e-12 relative; the summaries' quantiles too.
+TEST(MonteCarlo, BatchedAgreesWithTheScalarLoop) {
+  MonteCarloOptions o = Short(60.0);
+  o.samples = 24;
+  o.threads = 2;
+  const MonteCarloResult batched = RunMonteCarlo(o);
+  o.batch = kBatchOff;
+  const MonteCarloResult scalar = RunMonteCarlo(o);
+  ASSERT_EQ(batched.samples.size(), scalar.samples.size());
+  for (std::size_t i = 0; i < scalar.samples.size(); ++i) {
+    const ControllerOutcome &b = batched.samples[i].outcomes[0], &s = scalar.samples[i].outcomes[0];
+    ASSERT_TRUE(b.ok && s.ok) << b.reason << s.reason;
+    for (int m = 0; m < kMonteCarloMetricCount; ++m) {
+      const double x = b.metrics[static_cast<std::size_t>(m)], y = s.metrics[static_cast<std::size_t>(m)];
+      if (std::isnan(y) || std::isinf(y)) {
+        EXPECT_EQ(std::isnan(x), std::isnan(y));
+        EXPECT_EQ(std::isinf(x), std::isinf(y));
+        continue;
+      }
+      EXPECT_NEAR(x, y, 1e-12 * std::max(1.0, std::abs(y)))
+          << MonteCarloMetrics()[static_cast<std::size_t>(m)].name;
+    }
+  }
+  const MonteCarloSummary sb = Summarize(batched), ss = Summarize(scalar);
+  for (int m = 0; m < kMonteCarloMetricCount; ++m) {
+    const MetricSummary &x = sb.controllers[0].metrics[static_cast<std::size_t>(m)],
+                        &y = ss.controllers[0].metrics[static_cast<std::size_t>(m)];
+    EXPECT_EQ(x.count, y.count);
+    if (std::isfinite(y.median)) EXPECT_NEAR(x.median, y.median, 1e-12 * std::max(1.0, std::abs(y.median)));
+  }
+  // Samples that do not batch (here: measurement noise) run on the scalar loop: the same bits.
+  o.scenario.noise_std.head<6>().setConstant(1e-3);
+  o.samples = 4;
+  const MonteCarloResult noisy_off = RunMonteCarlo(o);
+  o.batch = kBatchAuto;
+  EXPECT_TRUE(SameResults(noisy_off, RunMonteCarlo(o)));
+}
+
 TEST(MonteCarlo, RangesReproduceTheFullRun) {
   MonteCarloOptions o = Short(10.0);
   o.samples = 10;
@@ -148,6 +215,7 @@ TEST(MonteCarlo, OneSampleReproducedByHand) {
   MonteCarloOptions o = Short(30.0);
   o.samples = 6;
   o.seed = 7;
+  o.batch = kBatchOff;  // the scalar loop, as by hand (the batched one: BatchedAgreesWithTheScalarLoop)
   const MonteCarloResult nominal = RunMonteCarlo(o, 5, 6);
   const MetricValues hand = ByHand(o, 5, false);
   EXPECT_EQ(std::memcmp(hand.data(), nominal.samples[0].outcomes[0].metrics.data(), sizeof(MetricValues)), 0);
@@ -419,6 +487,9 @@ TEST(MonteCarlo, BadOptionsAreInputErrors) {
   o.threads = 0;
   EXPECT_TRUE(Contains(ErrorOf([&] { ValidateMonteCarloOptions(o); }), "threads: must be >= 1"));
   o.threads = 1;
+  o.batch = -2;
+  EXPECT_TRUE(Contains(ErrorOf([&] { ValidateMonteCarloOptions(o); }), "batch: must be a lane count"));
+  o.batch = kBatchAuto;
   o.controllers = {Spec("pid-p"), Spec("pid-p")};
   EXPECT_TRUE(Contains(ErrorOf([&] { RunMonteCarlo(o); }), "'pid-p' is listed twice"));
   o.controllers = {Spec("pid-q")};

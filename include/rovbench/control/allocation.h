@@ -78,6 +78,9 @@ class Allocator {
   void Allocate(const Vec6& tau, AllocationResult* out) const;
 
   AllocationMethod method() const { return method_; }
+  const Model& model() const { return *model_; }
+  /// Built with a ThrusterHealth (the fault-aware constructor), even an all-healthy one.
+  bool fault_aware() const { return aware_; }
   const MatX& inverse() const { return inverse_; }  ///< n x 6 (pseudo- or weighted inverse of T F_T)
   const AllocationCapability& capability() const { return capability_; }
   const VecX& weights() const { return weights_; }  ///< as given (empty means ones)
@@ -98,6 +101,7 @@ class Allocator {
   MatX unreachable_;              // tau -> the residual no command gives (I - A (S A)^+ S), when rank < 6
   Vec6 priority_ = Vec6::Ones();  // S: residual weights (fault-aware only)
   bool prioritised_ = false;
+  bool aware_ = false;
   AllocationCapability capability_;
 };
 

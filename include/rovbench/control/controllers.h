@@ -25,6 +25,8 @@ class PdGravityController : public Controller {
   Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override;
   /// V of Eq. 4.5 for a set-point eta_d [J].
   double Lyapunov(const Vec12& x, const Vec6& eta_d) const;
+  const Model& model() const { return *model_; }
+  const PdGravityGains& gains() const { return gains_; }
 
  private:
   const Model* model_;
@@ -57,6 +59,8 @@ class PidPController : public Controller {
   Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override;
   void OnSaturation(const Vec6& unmet) override;
   void OnAllocation(const AllocationResult& a) override;
+  const Model& model() const { return *model_; }
+  const PidPGains& gains() const { return gains_; }
 
  private:
   const Model* model_;
@@ -84,6 +88,8 @@ class BacksteppingController : public Controller {
   Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override;
   /// V = 0.5 z1'z1 + 0.5 z2' M z2 for the reference [J-like units].
   double Lyapunov(const Vec12& x, const Reference& ref) const;
+  const Model& model() const { return *model_; }
+  const BacksteppingGains& gains() const { return gains_; }
 
  private:
   Vec6 Alpha(const Vec12& x, const Reference& ref) const;

@@ -23,6 +23,10 @@
 
 namespace rovbench {
 
+namespace batch_detail {
+struct PlantAccess;  // the batched closed loop's kernels reach the packed storage (batch_closed_loop.cc)
+}
+
 /// Why a vehicle and environment cannot go on a batched lane ("" when they can): thruster dynamics
 /// or faults' plant states, a tether, a time- or depth-varying current, a disturbance that is not
 /// constant in the body frame. Such runs stay on the scalar Plant.
@@ -45,6 +49,19 @@ class BatchPlant {
   /// Lane b's commands u [V] (n), saturated to the vehicle's limits as Plant::HoldCommands does, held
   /// until the next call: the wrench T F_T sat(u) plus the lane's disturbance is fixed until then.
   void HoldCommands(int lane, const VecX& command_V);
+
+  /// Lane b's thrust wrench [N, N m] (6, body frame) held directly, for callers that map their
+  /// actions to a wrench themselves (a learning environment's normalised wrench): the lane's constant
+  /// body disturbance is added, as HoldCommands does; no saturation (the caller's wrench is taken as
+  /// deliverable).
+  void HoldWrench(int lane, const Vec6& thrust_wrench);
+  /// A new vehicle and environment on lane b (a new episode's draw): the same checks as the
+  /// constructor, the lane's failure cleared, its commands zero; its state is left as it was.
+  void Replace(int lane, Model model, const Environment& environment);
+  /// Lane b restarts from x: its failure is cleared and it runs again.
+  void Restart(int lane, const Vec12& x);
+  const Model& model(int lane) const { return models_[static_cast<std::size_t>(lane)]; }
+  const Environment& environment(int lane) const { return environments_[static_cast<std::size_t>(lane)]; }
 
   /// `steps` RK4 steps of h [s] for every lane, from time t0 [s]. A lane whose state becomes
   /// non-finite or whose pitch reaches the Euler singularity (Model::euler_margin_cos) stops there:
@@ -80,6 +97,9 @@ class BatchPlant {
   };
 
  private:
+  friend struct batch_detail::PlantAccess;
+  void Pack(int lane);
+
   int lanes_ = 0, thrusters_ = 0;
   int isa_ = 0;  ///< the instruction set, chosen at construction (batch_plant.cc's Isa)
   std::vector<Model> models_;

@@ -37,4 +37,30 @@ struct ClosedLoopMetrics {
 
 ClosedLoopMetrics ComputeMetrics(const ClosedLoopResult& r, double control_period_s);
 
+/// ComputeMetrics one sample at a time, without a log: the batched closed loop's per-lane metrics
+/// (sim/batch_closed_loop.h) and the Monte Carlo study's. The sums run over k in ComputeMetrics's
+/// order, each term formed the same way, so the result is the same bit for bit (tests/sim/
+/// metrics_test.cc). The final pose of the reference and the last sample's time are needed from the
+/// start (the step-response figures refer to them).
+class MetricStream {
+ public:
+  /// target: eta_d at the last sample (6) [m, rad]; t_end: the last sample's time [s].
+  MetricStream(const Vec6& target, double t_end) : target_(target), t_end_(t_end) { last_outside_.fill(-1); }
+  /// Sample k at time t [s]: the true pose eta (6), the reference pose eta_d (6) and the commands
+  /// held over [t, t_next) [V] (n).
+  void Add(double t, const Vec6& eta, const Vec6& eta_d, const VecX& command_V);
+  /// The metrics after the last sample; saturated_samples counts samples with a command on a limit.
+  ClosedLoopMetrics Finish(long saturated_samples, double control_period_s);
+  long samples() const { return k_; }
+
+ private:
+  Vec6 target_, step_ = Vec6::Zero(), e_prev_ = Vec6::Zero();
+  double t_end_, t_prev_ = 0.0, norm_prev_ = 0.0, norm2_prev_ = 0.0, position_ise_ = 0.0;
+  double effort_abs_pending_ = 0.0, effort_sq_pending_ = 0.0;
+  std::array<double, 6> ss_sum_{}, past_{}, settle_time_{};
+  std::array<long, 6> ss_count_{}, last_outside_{};
+  long k_ = 0;
+  ClosedLoopMetrics m_;
+};
+
 }  // namespace rovbench

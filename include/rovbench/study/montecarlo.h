@@ -4,9 +4,11 @@
 // and 5 % / 95 % quantiles per controller.
 //
 // Determinism: sample i is drawn from std::mt19937_64(SampleSeed(seed, i)) and run alone, on its own
-// buffers, whatever thread runs it. Its results therefore depend only on the options and i: the
-// same bit for bit for any thread count and for any split of the study into ranges [first, last)
-// (which is how a cluster runs chunks of one study, then joins them with ConcatenateResults).
+// buffers (or on its own lane of a batch, which no other lane affects), whatever thread runs it. Its
+// results therefore depend only on the options and i: the same bit for bit for any thread count,
+// batch size and split of the study into ranges [first, last) (which is how a cluster runs chunks
+// of one study, then joins them with ConcatenateResults). The batched loop's last bits depend on the
+// instruction set (AVX-512, AVX2, SSE2: docs/batch.md); batch = kBatchOff is the same everywhere.
 #pragma once
 
 #include <array>
@@ -36,11 +38,21 @@ enum class ControllerDesign {
   Drawn,
 };
 
+/// MonteCarloOptions::batch: pick the batch size (kBatchAuto), or run every sample on the scalar
+/// closed loop (kBatchOff).
+inline constexpr long kBatchAuto = 0;
+inline constexpr long kBatchOff = -1;
+
 struct MonteCarloOptions {
   long samples = 100;  ///< the study is samples 0 .. samples-1
   /// Run on every sample, in this order; labels (ControllerLabel) must be distinct.
   std::vector<ControllerSpec> controllers = {ControllerSpec{}};  // pid-p, tuned
-  int threads = 1;         ///< worker threads, >= 1 (the results do not depend on it)
+  int threads = 1;  ///< worker threads, >= 1 (the results do not depend on it)
+  /// Samples per batch on the batched closed loop (sim/batch_closed_loop.h; docs/batch.md): a lane
+  /// count >= 1, kBatchAuto (8 to 64 by the study's size) or kBatchOff (the scalar loop, one sample
+  /// at a time). Samples whose draw does not batch run on the scalar loop either way. The results do
+  /// not depend on the batch size; batched and scalar agree to the batched plant's agreement.
+  long batch = kBatchAuto;
   std::uint64_t seed = 1;  ///< the study seed; sample i uses SampleSeed(seed, i)
   AllocationMethod allocation = AllocationMethod::PseudoInverse;
   VecX allocation_weights;                           ///< for the weighted inverse; empty means ones
