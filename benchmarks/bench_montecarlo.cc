@@ -1,6 +1,7 @@
-// make bench: speed of the Monte Carlo study (docs/montecarlo.md). The target is 10,000 samples of
-// the book's 300 s PID-P task at 100 Hz in under 60 s on the project's 2-core machine; one iteration
-// here runs 64 samples, and `s_per_10k` extrapolates from them. No BENCHMARK_MAIN here: the file joins
+// make bench: speed of the Monte Carlo study (docs/montecarlo.md, docs/batch.md). The target is
+// 10,000 samples of the book's 300 s PID-P task at 100 Hz in at most 15 s on the project's 2-core
+// machine with 2 threads (issue 16; 60 s before, on the scalar loop); one iteration here runs 128
+// samples, and `s_per_10k` extrapolates from them. No BENCHMARK_MAIN here: the file joins
 // the rovbench_bench executable, whose main is in bench_core.cc.
 #include <benchmark/benchmark.h>
 
@@ -10,11 +11,13 @@ namespace rovbench {
 namespace {
 
 // The default study: the book's task (x_d = y_d = 2 m, 300 s, 100 Hz, RK4 0.01 s), the tuned PID-P,
-// +-30 % uniform on the 13 added-mass and damping coefficients; range(0) worker threads.
+// +-30 % uniform on the 13 added-mass and damping coefficients; range(0) worker threads, range(1) the
+// batch (0 auto, -1 off: the scalar loop).
 void BM_MonteCarlo_PidP300s(benchmark::State& st) {
   MonteCarloOptions o;
-  o.samples = 64;
+  o.samples = 128;
   o.threads = static_cast<int>(st.range(0));
+  o.batch = st.range(1);
   double samples = 0.0;
   for (auto _ : st) {
     const MonteCarloResult r = RunMonteCarlo(o);
@@ -25,7 +28,13 @@ void BM_MonteCarlo_PidP300s(benchmark::State& st) {
   st.counters["s_per_10k"] =
       benchmark::Counter(samples / 1e4, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_MonteCarlo_PidP300s)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_MonteCarlo_PidP300s)
+    ->ArgNames({"threads", "batch"})
+    ->Args({1, kBatchAuto})
+    ->Args({2, kBatchAuto})
+    ->Args({2, kBatchOff})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 // What a sample costs besides its closed-loop run: the draw, the plant model, the controller.
 void BM_MonteCarlo_SampleSetup(benchmark::State& st) {

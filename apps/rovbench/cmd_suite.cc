@@ -30,6 +30,7 @@ struct SuiteFlags {
   std::vector<std::string> dirs;
   ExternalFlags external;
   int threads = 1;
+  std::string batch = "auto";
   bool no_baseline = false, quiet = false;
   CLI::Option* controller_opt = nullptr;
 };
@@ -55,6 +56,8 @@ int List(const SuiteFlags& f) {
 int Run(const SuiteFlags& f) {
   if (f.out.empty()) throw InputError("--out: required (the directory for scorecard.json and report.html)");
   if (f.threads < 1) throw InputError(fmt::format("--threads: must be >= 1, got {}", f.threads));
+  if (f.batch != "auto" && f.batch != "off")
+    throw InputError(fmt::format("--batch: '{}' is not auto or off", f.batch));
   std::error_code ec;
   if (std::filesystem::exists(f.out, ec) && !std::filesystem::is_directory(f.out, ec))
     throw InputError(fmt::format("--out: {} is a file, not a directory", f.out));
@@ -74,6 +77,7 @@ int Run(const SuiteFlags& f) {
   }
   SuiteRunOptions o;
   o.threads = f.threads;
+  o.batch = f.batch == "auto";
   o.baseline = !f.no_baseline;
   if (!f.quiet && ::isatty(STDERR_FILENO) == 1) {
     o.progress = [](long done, long total) {
@@ -132,6 +136,9 @@ Action AddSuite(CLI::App& app) {
   AddExternalFlags(run, &f->external);
   run->add_option("--scenarios", f->scenarios, "Comma-separated scenario names (default: all)");
   run->add_option("--threads", f->threads, "Worker threads (1); the scorecard does not depend on it");
+  run->add_option("--batch", f->batch,
+                  "auto (default): a family's samples run in batches on the SIMD lanes (docs/batch.md); off: "
+                  "one at a time on the scalar loop");
   run->add_option("--out", f->out,
                   "Output directory (created): scorecard.json, scorecard.md, timing.json, "
                   "report.html, runs/");

@@ -30,8 +30,20 @@ py::dict MonteCarloPy(long samples, const std::vector<py::object>& controllers, 
                       const std::optional<std::string>& scenario_yaml,
                       const std::optional<fs::path>& uncertainty,
                       const std::optional<std::string>& uncertainty_yaml,
-                      const std::optional<double>& duration_s, const std::string& design) {
+                      const std::optional<double>& duration_s, const std::string& design,
+                      const py::object& batch) {
   MonteCarloOptions o;
+  if (py::isinstance<py::str>(batch)) {
+    const auto b = batch.cast<std::string>();
+    if (b != "auto" && b != "off") Bad("montecarlo: batch: '" + b + "' is not 'auto', 'off' or a lane count");
+    o.batch = b == "auto" ? kBatchAuto : kBatchOff;
+  } else if (py::isinstance<py::int_>(batch) && !py::isinstance<py::bool_>(batch) &&
+             batch.cast<long>() >= 1) {
+    o.batch = batch.cast<long>();
+  } else {
+    Bad("montecarlo: batch: expected 'auto', 'off' or a lane count >= 1, got " +
+        py::repr(batch).cast<std::string>());
+  }
   o.vehicle = ModelArg(vehicle_arg).vehicle;
   o.samples = samples;
   o.seed = seed;
@@ -141,7 +153,9 @@ vehicle: a Vehicle, a file path or None (the benchmark). scenario / scenario_yam
 scenario file or its text (default the book's x_d = y_d = 2 m task, 300 s at 100 Hz).
 uncertainty / uncertainty_yaml: the uncertainty file or its text (default +-30 % uniform on every
 added-mass and damping coefficient). duration_s overrides the scenario's. design: 'nominal'
-(controllers designed on the nominal vehicle) or 'drawn'.
+(controllers designed on the nominal vehicle) or 'drawn'. batch: 'auto' (default: samples run in
+batches on the SIMD lanes, docs/batch.md), 'off' (one at a time on the scalar loop) or a batch size;
+the results do not depend on the size, and batched and scalar agree to ~1e-12 (PID-P).
 
 Returns a dict: index (S), sample_seed (S), drawn (S x P, in `parameters` order, SI units in
 `parameter_units`), ok (S x C), values (S x C x M, in `metrics` order, units in `metric_units`; NaN
@@ -157,7 +171,7 @@ void BindMonteCarlo(py::module_& m) {
         "controllers"_a = std::vector<std::string>{"pid-p"}, "seed"_a = 1, "threads"_a = 1, "first"_a = 0,
         "last"_a = py::none(), "vehicle"_a = py::none(), "scenario"_a = py::none(),
         "scenario_yaml"_a = py::none(), "uncertainty"_a = py::none(), "uncertainty_yaml"_a = py::none(),
-        "duration_s"_a = py::none(), "design"_a = "nominal");
+        "duration_s"_a = py::none(), "design"_a = "nominal", "batch"_a = "auto");
   m.def("sample_seed", &SampleSeed, "seed"_a, "index"_a,
         "The seed of sample `index` of a study with seed `seed` (SplitMix64 mix; docs/montecarlo.md).");
 }

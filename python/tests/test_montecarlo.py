@@ -39,6 +39,20 @@ def test_threads_and_ranges_do_not_change_a_bit():
     same_bits(one, rdask.concatenate(parts))
 
 
+def test_batch_sizes_change_no_bit_and_agree_with_the_scalar_loop():
+    auto = rovbench.montecarlo(**STUDY)
+    same_bits(auto, rovbench.montecarlo(batch=5, **STUDY))
+    off = rovbench.montecarlo(batch="off", **STUDY)
+    assert (off["ok"] == auto["ok"]).all()
+    # The batched loop's vector sin/cos and operation order differ from the scalar loop's in the last
+    # bits; the stable PID-P and backstepping loops on the book's task keep that near 1e-14.
+    np.testing.assert_allclose(auto["values"], off["values"], rtol=1e-10, atol=1e-12)
+    with pytest.raises(rovbench.InputError, match="batch"):
+        rovbench.montecarlo(samples=2, batch="fast")
+    with pytest.raises(rovbench.InputError, match="batch"):
+        rovbench.montecarlo(samples=2, batch=0)
+
+
 def test_a_failing_sample_is_recorded_and_the_others_complete():
     # A plain normal with a 100 % spread draws negative added mass in some samples: those are
     # rejected with a reason, the rest run.

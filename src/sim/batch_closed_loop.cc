@@ -91,8 +91,28 @@ std::vector<Environment> Environments(const std::vector<BatchLane>& lanes, const
 }
 
 // The lanes of one vectorised law: controller, allocation and metrics on the lanes (batch_kernel.h).
+// The log of sample k's reference and time, shared by every lane, and room for the rest.
+void StartLog(const Grid& g, int n, ClosedLoopResult* r) {
+  const auto N = static_cast<Eigen::Index>(g.N);
+  r->t.resize(N);
+  r->states.resize(12, N);
+  r->commands.resize(n, N);
+  r->reference.resize(6, N);
+  r->tau_demand.resize(6, N);
+  r->tau_unmet.resize(6, N);
+  r->saturated_samples = 0;
+}
+
+// A failed lane's log ends at its last sample.
+void CutLog(long samples, ClosedLoopResult* r) {
+  const auto k = static_cast<Eigen::Index>(samples);
+  r->t.conservativeResize(k);
+  for (MatX* m : {&r->states, &r->commands, &r->reference, &r->tau_demand, &r->tau_unmet})
+    m->conservativeResize(Eigen::NoChange, k);
+}
+
 void RunVectorised(const ClosedLoopScenario& sc, const Grid& g, int law, const std::vector<BatchLane>& lanes,
-                   const std::vector<int>& idx, std::vector<BatchLaneResult>* results) {
+                   const std::vector<int>& idx, bool record, std::vector<BatchLaneResult>* results) {
   BatchPlant plant(Plants(lanes, idx), Environments(lanes, idx));
   BatchPlant::Data& d = batch_detail::PlantAccess::Of(plant);
   const int L = plant.size(), n = plant.thrusters();
@@ -102,7 +122,8 @@ void RunVectorised(const ClosedLoopScenario& sc, const Grid& g, int law, const s
   const std::size_t gain_rows = law == batch_detail::kLawPidP ? 30 : 12;
   std::vector<double> gains(gain_rows * P), dm(36 * P), ddl(36 * P), ddq(36 * P), dg(4 * P), pinv(6 * un * P),
       amap(6 * un * P), alo(un * P), ahi(un * P), pmap(6 * un * P), plo(un * P), phi(un * P), dist(6 * P),
-      integral(6 * P, 0.0), hold(P, 0.0), acc(batch_detail::kAccRows * P, 0.0);
+      integral(6 * P, 0.0), hold(P, 0.0), acc(batch_detail::kAccRows * P, 0.0), u_log(record ? un * P : 0),
+      tau_log(record ? 6 * P : 0), unmet_log(record ? 6 * P : 0);
   for (std::size_t b = 0; b < P; ++b) {
     const BatchLane& lane =
         lanes[static_cast<std::size_t>(idx[std::min(b, static_cast<std::size_t>(L - 1))])];
@@ -192,7 +213,19 @@ void RunVectorised(const ClosedLoopScenario& sc, const Grid& g, int law, const s
       dist.data(),
       integral.data(),
       hold.data(),
-      acc.data()};
+      acc.data(),
+      record ? u_log.data() : nullptr,
+      record ? tau_log.data() : nullptr,
+      record ? unmet_log.data() : nullptr};
+  std::vector<ClosedLoopResult*> logs;
+  std::vector<long> logged(static_cast<std::size_t>(L), 0);
+  if (record) {
+    for (int b = 0; b < L; ++b) {
+      ClosedLoopResult* r = &(*results)[static_cast<std::size_t>(idx[static_cast<std::size_t>(b)])].log;
+      StartLog(g, n, r);
+      logs.push_back(r);
+    }
+  }
   SampleIn s{};
   for (int i = 0; i < 6; ++i) s.target[i] = g.target(i);
   s.h = g.h;
@@ -213,6 +246,17 @@ void RunVectorised(const ClosedLoopScenario& sc, const Grid& g, int law, const s
       s.ref[6 + i] = ref.eta_dot(i);
       s.ref[12 + i] = ref.eta_ddot(i);
     }
+    if (record) {
+      for (int b = 0; b < L; ++b) {
+        const auto lane = static_cast<std::size_t>(b);
+        if (d.ok[lane] == 0.0) continue;
+        ClosedLoopResult& r = *logs[lane];
+        const auto c = static_cast<Eigen::Index>(k);
+        r.t(c) = s.t;
+        r.reference.col(c) = ref.eta;
+        for (std::size_t i = 0; i < 12; ++i) r.states(static_cast<Eigen::Index>(i), c) = d.x[At(12, i, lane)];
+      }
+    }
     switch (isa) {
       case 2:
         batch_detail::LoopKernel{}(xsimd::avx512f{}, &lv, &s);
@@ -224,6 +268,24 @@ void RunVectorised(const ClosedLoopScenario& sc, const Grid& g, int law, const s
         batch_detail::LoopKernel{}(xsimd::sse2{}, &lv, &s);
         break;
     }
+    if (record) {
+      for (int b = 0; b < L; ++b) {
+        const auto lane = static_cast<std::size_t>(b);
+        if (logged[lane] != k) continue;  // stopped before this sample
+        // A lane stopped by this sample's wrench logs nothing for it (the scalar loop throws there);
+        // one stopped in the step after it has logged the sample.
+        if (d.ok[lane] == 0.0 && d.fail_kind[lane] == 3 && d.fail_time[lane] == s.t) continue;
+        ClosedLoopResult& r = *logs[lane];
+        const auto c = static_cast<Eigen::Index>(k);
+        for (std::size_t j = 0; j < un; ++j)
+          r.commands(static_cast<Eigen::Index>(j), c) = u_log[At(un, j, lane)];
+        for (std::size_t i = 0; i < 6; ++i) {
+          r.tau_demand(static_cast<Eigen::Index>(i), c) = tau_log[At(6, i, lane)];
+          r.tau_unmet(static_cast<Eigen::Index>(i), c) = unmet_log[At(6, i, lane)];
+        }
+        logged[lane] = k + 1;
+      }
+    }
   }
   using batch_detail::AccRow;
   for (int b = 0; b < L; ++b) {
@@ -231,6 +293,11 @@ void RunVectorised(const ClosedLoopScenario& sc, const Grid& g, int law, const s
     BatchLaneResult& r = (*results)[static_cast<std::size_t>(idx[lane])];
     r.vectorised = true;
     r.final_state = plant.State(b);
+    if (record) {
+      CutLog(logged[lane], &r.log);
+      r.log.saturated_samples =
+          static_cast<long>(acc[At(batch_detail::kAccRows, batch_detail::kAccSaturated, lane)]);
+    }
     if (d.ok[lane] == 0.0) {
       r.reason = FailureReason(d.fail_kind[lane], d.fail_time[lane],
                                lanes[static_cast<std::size_t>(idx[lane])].controller->name());
@@ -274,7 +341,7 @@ void RunVectorised(const ClosedLoopScenario& sc, const Grid& g, int law, const s
 
 // Any other controller, per lane at each sample, on the batched plant.
 void RunPerLane(const ClosedLoopScenario& sc, const Grid& g, const std::vector<BatchLane>& lanes,
-                const std::vector<int>& idx, std::vector<BatchLaneResult>* results) {
+                const std::vector<int>& idx, bool record, std::vector<BatchLaneResult>* results) {
   BatchPlant plant(Plants(lanes, idx), Environments(lanes, idx));
   const int L = plant.size(), n = plant.thrusters();
   std::vector<MetricStream> streams;
@@ -302,7 +369,9 @@ void RunPerLane(const ClosedLoopScenario& sc, const Grid& g, const std::vector<B
     c.Reset();
     c.Start(ControllerRunInfo{sc.name, g.Ts, n});
     stop_all.started.push_back(&c);
+    if (record) StartLog(g, n, &result_of(b).log);
   }
+  std::vector<long> logged(static_cast<std::size_t>(L), 0);
   for (long k = 0; k < g.N; ++k) {
     const double t = g.t(k);
     const Reference ref = sc.reference.At(t);
@@ -317,9 +386,10 @@ void RunPerLane(const ClosedLoopScenario& sc, const Grid& g, const std::vector<B
         continue;
       }
       const Vec12 x = plant.State(b);
+      Vec6 tau;
       try {
-        sim_detail::ControllerStep(*lane_of(b).plant, *lane_of(b).controller, *lane_of(b).allocator, t,
-                                   k == 0 ? 0.0 : g.Ts, x, ref, &alloc[u]);
+        tau = sim_detail::ControllerStep(*lane_of(b).plant, *lane_of(b).controller, *lane_of(b).allocator, t,
+                                         k == 0 ? 0.0 : g.Ts, x, ref, &alloc[u]);
       } catch (const RunError& e) {
         result_of(b).reason = e.what();
         result_of(b).final_state = x;
@@ -330,12 +400,25 @@ void RunPerLane(const ClosedLoopScenario& sc, const Grid& g, const std::vector<B
       plant.HoldCommands(b, alloc[u].command_V);
       streams[u].Add(t, x.head<6>(), ref.eta, alloc[u].command_V);
       saturated[u] += alloc[u].saturated ? 1 : 0;
+      if (record) {
+        ClosedLoopResult& r = result_of(b).log;
+        const auto c = static_cast<Eigen::Index>(k);
+        r.t(c) = t;
+        r.states.col(c) = x;
+        r.commands.col(c) = alloc[u].command_V;
+        r.reference.col(c) = ref.eta;
+        r.tau_demand.col(c) = tau;
+        r.tau_unmet.col(c) = alloc[u].unmet;
+        r.saturated_samples = saturated[u];
+        logged[u] = k + 1;
+      }
     }
     if (k + 1 < g.N) plant.Step(t, g.h, g.substeps);
   }
   for (int b = 0; b < L; ++b) {
     const auto u = static_cast<std::size_t>(b);
     BatchLaneResult& r = result_of(b);
+    if (record) CutLog(logged[u], &r.log);
     if (!alive[u]) continue;
     r.final_state = plant.State(b);
     if (plant.failed(b)) {
@@ -365,7 +448,7 @@ bool VectorisedLaw(const Controller& controller, const Allocator& allocator) {
 }
 
 std::vector<BatchLaneResult> RunBatchClosedLoop(const ClosedLoopScenario& sc,
-                                                const std::vector<BatchLane>& lanes) {
+                                                const std::vector<BatchLane>& lanes, bool record_logs) {
   ValidateClosedLoopScenario(sc);
   const std::string why = UnbatchableScenario(sc);
   if (!why.empty()) {
@@ -403,9 +486,9 @@ std::vector<BatchLaneResult> RunBatchClosedLoop(const ClosedLoopScenario& sc,
   const Grid g(sc);
   for (int law = 0; law < 3; ++law) {
     if (!by_law[static_cast<std::size_t>(law)].empty())
-      RunVectorised(sc, g, law, lanes, by_law[static_cast<std::size_t>(law)], &results);
+      RunVectorised(sc, g, law, lanes, by_law[static_cast<std::size_t>(law)], record_logs, &results);
   }
-  if (!per_lane.empty()) RunPerLane(sc, g, lanes, per_lane, &results);
+  if (!per_lane.empty()) RunPerLane(sc, g, lanes, per_lane, record_logs, &results);
   return results;
 }
 

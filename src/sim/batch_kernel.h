@@ -92,6 +92,9 @@ struct LoopView {
   double* integral;         // 6 rows: PID-P's integral of the error
   double* hold;             // 1 row: PID-P's integrator held (1) after an unmet wrench
   double* acc;              // kAccRows rows
+  double* u_log;            // n rows: this sample's commands [V], or null (no log)
+  double* tau_log;          // 6 rows: the controller's wrench, or null
+  double* unmet_log;        // 6 rows: what the allocation did not deliver, or null
 };
 
 struct SampleIn {
@@ -463,6 +466,7 @@ void LoopKernel::operator()(Arch, const LoopView* lv, const SampleIn* s) const {
       const P lo = ld(lv->alo, un, j), hi = ld(lv->ahi, un, j);
       u = xsimd::select(u < lo, lo, xsimd::select(hi < u, hi, u));
       saturated = saturated || (u - lo <= P(1e-12)) || (hi - u <= P(1e-12));
+      if (lv->u_log != nullptr) st(lv->u_log, un, j, u);
       usum_abs = usum_abs + xsimd::abs(u);
       usum_sq = usum_sq + u * u;
       const P plo = ld(lv->plo, un, j), phi = ld(lv->phi, un, j);
@@ -470,6 +474,12 @@ void LoopKernel::operator()(Arch, const LoopView* lv, const SampleIn* s) const {
       for (std::size_t i = 0; i < 6; ++i) {
         delivered[i] = delivered[i] + ld(lv->amap, 6 * un, un * i + j) * u;
         pw[i] = pw[i] + ld(lv->pmap, 6 * un, un * i + j) * up;
+      }
+    }
+    if (lv->tau_log != nullptr) {
+      for (int i = 0; i < 6; ++i) {
+        st(lv->tau_log, 6, static_cast<std::size_t>(i), tau[i]);
+        st(lv->unmet_log, 6, static_cast<std::size_t>(i), tau[i] - delivered[i]);
       }
     }
     if (lv->law == kLawPidP) {

@@ -18,6 +18,8 @@
 #include "rovbench/common/errors.h"
 #include "rovbench/control/controller.h"
 #include "rovbench/model/dynamics.h"
+#include "rovbench/sim/batch_closed_loop.h"
+#include "rovbench/sim/batch_plant.h"
 
 namespace rovbench {
 
@@ -86,54 +88,135 @@ std::string CheckMetrics(const MetricValues& v) {
   return "";
 }
 
-void RunSample(const Study& st, long index, Workspace* ws, SampleResult* out) {
+// One sample's draw: the vehicle in the water, the scenario, the design model and its allocator.
+struct Prepared {
+  DrawnSample d;
+  std::unique_ptr<Model> plant;
+  std::unique_ptr<Allocator> drawn_allocator;
+  const Model* design = nullptr;
+  const Allocator* allocator = nullptr;
+};
+
+// Draws sample `index` into `out` (index, seed, parameters, one outcome per controller) and `p`;
+// false when the sample failed as a whole (a rejected draw, an invalid drawn vehicle), recorded.
+bool Prepare(const Study& st, long index, SampleResult* out, Prepared* p) {
   const MonteCarloOptions& o = st.options;
   out->index = index;
   out->seed = SampleSeed(o.seed, static_cast<std::uint64_t>(index));
   out->outcomes.assign(o.controllers.size(), ControllerOutcome{});
   std::mt19937_64 rng(out->seed);
-  DrawnSample d = Draw(st.parameters, o.vehicle, o.scenario, rng);
-  out->parameters = d.values;
-  if (!d.rejection.empty()) {
-    FailAll(out, d.rejection);
-    return;
+  p->d = Draw(st.parameters, o.vehicle, o.scenario, rng);
+  out->parameters = p->d.values;
+  if (!p->d.rejection.empty()) {
+    FailAll(out, p->d.rejection);
+    return false;
   }
-  if (st.noisy) d.scenario.noise_seed = SampleSeed(out->seed, 0);
+  if (st.noisy) p->d.scenario.noise_seed = SampleSeed(out->seed, 0);
   // A drawn vehicle that fails ValidateVehicle (M no longer positive definite, say) fails the sample.
-  std::unique_ptr<Model> plant;
   try {
-    plant = std::make_unique<Model>(MakeModel(d.vehicle, "drawn vehicle"));
+    p->plant = std::make_unique<Model>(MakeModel(p->d.vehicle, "drawn vehicle"));
   } catch (const InputError& e) {
     FailAll(out, e.what());
-    return;
+    return false;
   }
   const bool nominal_design = o.design == ControllerDesign::Nominal;
-  const Model& design = nominal_design ? st.nominal : *plant;
-  std::unique_ptr<Allocator> drawn_allocator;
+  p->design = nominal_design ? &st.nominal : p->plant.get();
   if (!nominal_design)
-    drawn_allocator = std::make_unique<Allocator>(*plant, o.allocation, o.allocation_weights);
-  const Allocator& allocator = nominal_design ? st.allocator : *drawn_allocator;
+    p->drawn_allocator = std::make_unique<Allocator>(*p->plant, o.allocation, o.allocation_weights);
+  p->allocator = nominal_design ? &st.allocator : p->drawn_allocator.get();
+  return true;
+}
+
+// The outcome of an ok run's metrics (a NaN would be read as "missing" downstream).
+void Record(const MetricValues& v, ControllerOutcome* oc) {
+  const std::string bad = CheckMetrics(v);
+  if (!bad.empty()) {
+    oc->reason = bad;
+    return;
+  }
+  oc->ok = true;
+  oc->metrics = v;
+}
+
+// Controller c on a prepared sample, by the scalar closed loop.
+void RunScalar(const Study& st, const Prepared& p, std::size_t c, Workspace* ws, ControllerOutcome* oc) {
+  try {
+    // A fresh controller per run rather than Reset(): a reset that missed some internal state
+    // (a solver's warm start) would make a sample's result depend on which samples the same
+    // worker ran before it, and so on the thread count (mpc-central's Reset keeps its QP warm
+    // start). With the draw and the plant model, building a PID-P costs about 5 us.
+    const std::unique_ptr<Controller> controller = MakeController(st.options.controllers[c], *p.design);
+    RunClosedLoop(*p.plant, *controller, *p.allocator, p.d.scenario, &ws->log);
+    Record(RunMetrics(ws->log, p.d.scenario.control_period_s), oc);
+  } catch (const RunError& e) {
+    oc->reason = e.what();
+  } catch (const InputError& e) {
+    oc->reason = e.what();  // e.g. a controller that cannot be built on a drawn vehicle
+  }
+}
+
+void RunSample(const Study& st, long index, Workspace* ws, SampleResult* out) {
+  Prepared p;
+  if (!Prepare(st, index, out, &p)) return;
+  for (std::size_t c = 0; c < st.options.controllers.size(); ++c) RunScalar(st, p, c, ws, &out->outcomes[c]);
+}
+
+// Samples [first, last) on the batched closed loop (sim/batch_closed_loop.h), one batch per
+// controller; a sample whose draw does not batch (thruster dynamics, a tether, a varying current,
+// noise) runs on the scalar loop. Each lane's result does not depend on the batch, so the study's
+// results are the same bit for bit for any batch size and thread count.
+void RunBatch(const Study& st, long first, long last, Workspace* ws, SampleResult* out) {
+  const MonteCarloOptions& o = st.options;
+  const auto count = static_cast<std::size_t>(last - first);
+  std::vector<Prepared> prepared(count);
+  std::vector<char> ready(count, 0), batchable(count, 0);
+  const bool scenario_batches = UnbatchableScenario(o.scenario).empty();
+  for (std::size_t s = 0; s < count; ++s) {
+    ready[s] = Prepare(st, first + static_cast<long>(s), &out[s], &prepared[s]) ? 1 : 0;
+    if (ready[s]) {
+      const Prepared& p = prepared[s];
+      batchable[s] = scenario_batches && UnbatchableScenario(p.d.scenario).empty() &&
+                     UnbatchableOption(*p.plant, p.d.scenario.environment).empty();
+    }
+  }
   for (std::size_t c = 0; c < o.controllers.size(); ++c) {
-    ControllerOutcome& oc = out->outcomes[c];
-    try {
-      // A fresh controller per run rather than Reset(): a reset that missed some internal state
-      // (a solver's warm start) would make a sample's result depend on which samples the same
-      // worker ran before it, and so on the thread count (mpc-central's Reset keeps its QP warm
-      // start). With the draw and the plant model, building a PID-P costs about 5 us.
-      const std::unique_ptr<Controller> controller = MakeController(o.controllers[c], design);
-      RunClosedLoop(*plant, *controller, allocator, d.scenario, &ws->log);
-      const MetricValues v = RunMetrics(ws->log, d.scenario.control_period_s);
-      const std::string bad = CheckMetrics(v);
-      if (!bad.empty()) {
-        oc.reason = bad;
+    std::vector<std::unique_ptr<Controller>> controllers;
+    std::vector<BatchLane> lanes;
+    std::vector<std::size_t> which;
+    for (std::size_t s = 0; s < count; ++s) {
+      if (!ready[s]) continue;
+      if (!batchable[s]) {
+        RunScalar(st, prepared[s], c, ws, &out[s].outcomes[c]);
         continue;
       }
-      oc.ok = true;
-      oc.metrics = v;
-    } catch (const RunError& e) {
-      oc.reason = e.what();
-    } catch (const InputError& e) {
-      oc.reason = e.what();  // e.g. a controller that cannot be built on a drawn vehicle
+      const Prepared& p = prepared[s];
+      try {
+        controllers.push_back(MakeController(o.controllers[c], *p.design));
+      } catch (const InputError& e) {
+        out[s].outcomes[c].reason = e.what();
+        continue;
+      }
+      lanes.push_back({p.plant.get(), controllers.back().get(), p.allocator, p.d.scenario.environment,
+                       p.d.scenario.initial_state});
+      which.push_back(s);
+    }
+    if (lanes.empty()) continue;
+    std::vector<BatchLaneResult> results;
+    try {
+      results = RunBatchClosedLoop(o.scenario, lanes);
+    } catch (const InputError&) {
+      // A lane the batch refuses (an environment a draw made invalid): each on the scalar loop,
+      // which records the reason against its own sample.
+      for (std::size_t s : which) RunScalar(st, prepared[s], c, ws, &out[s].outcomes[c]);
+      continue;
+    }
+    for (std::size_t l = 0; l < which.size(); ++l) {
+      ControllerOutcome& oc = out[which[l]].outcomes[c];
+      if (results[l].ok) {
+        Record(ExtractMetrics(results[l].metrics), &oc);
+      } else {
+        oc.reason = results[l].reason;
+      }
     }
   }
 }
@@ -172,81 +255,25 @@ MetricValues ExtractMetrics(const ClosedLoopMetrics& m) {
 }
 
 MetricValues RunMetrics(const ClosedLoopResult& r, double control_period_s) {
-  // The definitions and the order of every floating-point operation are ComputeMetrics's
-  // (src/control/metrics.cc): the trapezoidal sums run over k in the same order, each term formed
-  // the same way, so the results are identical, not merely close. Only the storage differs: the
-  // errors of sample k are used and dropped instead of kept in two 6 x N matrices.
-  ClosedLoopMetrics m;
+  // MetricStream (sim/metrics.h) forms every term and sum as ComputeMetrics does, in the same order,
+  // so the results are identical, not merely close; it keeps the errors of one sample instead of two
+  // 6 x N matrices.
   const int N = r.samples();
-  if (N == 0) return ExtractMetrics(m);
-  const Vec6 target = r.reference.col(N - 1);
-  const double t_end = r.t(N - 1);
-  const Vec6 step = PoseError(target, Vec6(r.states.col(0).head<6>()));  // ef at k = 0
-  std::array<double, 6> ss_sum{}, past{};
-  std::array<int, 6> ss_count{}, last_outside{};
-  last_outside.fill(-1);
-  Vec6 e_prev = Vec6::Zero();
-  double norm_prev = 0.0, norm2_prev = 0.0, position_ise = 0.0;
+  if (N == 0) return ExtractMetrics(ClosedLoopMetrics{});
+  MetricStream stream(r.reference.col(N - 1), r.t(N - 1));
+  VecX u(r.commands.rows());
   for (int k = 0; k < N; ++k) {
-    const Vec6 eta = r.states.col(k).head<6>();
-    const Vec6 e = PoseError(Vec6(r.reference.col(k)), eta);
-    const Vec6 ef = PoseError(target, eta);
-    const double norm = e.head<3>().norm(), norm2 = e.head<3>().squaredNorm();
-    const double tk = r.t(k);
-    if (k > 0) {
-      const double t0 = r.t(k - 1), dt = tk - t0;
-      for (int i = 0; i < 6; ++i) {
-        DofMetrics& d = m.dof[static_cast<std::size_t>(i)];
-        d.iae += 0.5 * (std::abs(e_prev(i)) + std::abs(e(i))) * dt;
-        d.ise += 0.5 * (e_prev(i) * e_prev(i) + e(i) * e(i)) * dt;
-        d.itae += 0.5 * (t0 * std::abs(e_prev(i)) + tk * std::abs(e(i))) * dt;
-      }
-      m.position_iae += 0.5 * (norm_prev + norm) * dt;
-      position_ise += 0.5 * (norm2_prev + norm2) * dt;
-    }
-    for (int i = 0; i < 6; ++i) {
-      const auto u = static_cast<std::size_t>(i);
-      if (tk >= 0.9 * t_end) {
-        ss_sum[u] += e(i);
-        ++ss_count[u];
-      }
-      past[u] = std::max(past[u], -ef(i) * (step(i) > 0 ? 1.0 : -1.0));
-      if (std::abs(ef(i)) > 0.02 * std::abs(step(i))) last_outside[u] = k;
-    }
-    if (k + 1 < N) {
-      // Commands are held over [t_k, t_k + Ts): rectangle rule.
-      const double dt = r.t(k + 1) - tk;
-      m.effort_abs += r.commands.col(k).cwiseAbs().sum() * dt;
-      m.effort_sq += r.commands.col(k).squaredNorm() * dt;
-    }
-    m.max_abs_roll = std::max(m.max_abs_roll, std::abs(r.states(3, k)));
-    m.max_abs_pitch = std::max(m.max_abs_pitch, std::abs(r.states(4, k)));
-    e_prev = e;
-    norm_prev = norm;
-    norm2_prev = norm2;
+    u = r.commands.col(k);
+    stream.Add(r.t(k), r.states.col(k).head<6>(), r.reference.col(k), u);
   }
-  for (int i = 0; i < 6; ++i) {
-    const auto u = static_cast<std::size_t>(i);
-    DofMetrics& d = m.dof[u];
-    d.error_2norm = std::sqrt(d.ise);
-    d.steady_state_error = ss_count[u] > 0 ? ss_sum[u] / ss_count[u] : e_prev(i);
-    d.has_step = std::abs(step(i)) > 1e-9;
-    if (d.has_step) {
-      d.overshoot_pct = 100.0 * past[u] / std::abs(step(i));
-      d.settling_time_s = last_outside[u] < 0        ? 0.0
-                          : last_outside[u] == N - 1 ? std::numeric_limits<double>::infinity()
-                                                     : r.t(last_outside[u] + 1);
-    }
-  }
-  m.position_error_2norm = std::sqrt(position_ise);
-  m.position_error_final = e_prev.head<3>().norm();
-  m.time_saturated_s = static_cast<double>(r.saturated_samples) * control_period_s;
-  return ExtractMetrics(m);
+  return ExtractMetrics(stream.Finish(r.saturated_samples, control_period_s));
 }
 
 void ValidateMonteCarloOptions(const MonteCarloOptions& o) {
   if (o.samples < 1) throw InputError(fmt::format("samples: must be >= 1, got {}", o.samples));
   if (o.threads < 1) throw InputError(fmt::format("threads: must be >= 1, got {}", o.threads));
+  if (o.batch < kBatchOff)
+    throw InputError(fmt::format("batch: must be a lane count >= 1, 0 (auto) or -1 (off), got {}", o.batch));
   if (o.controllers.empty()) throw InputError("controllers: name at least one controller");
   std::vector<std::string> labels;
   for (const ControllerSpec& s : o.controllers) {
@@ -262,6 +289,15 @@ void ValidateMonteCarloOptions(const MonteCarloOptions& o) {
   const Allocator allocator(nominal, o.allocation, o.allocation_weights);
   // Building each controller once checks its type, preset and gains before any sample runs.
   for (const ControllerSpec& s : o.controllers) MakeController(s, nominal);
+}
+
+long BatchSize(const MonteCarloOptions& o, long total) {
+  if (o.batch == kBatchOff) return 1;
+  if (o.batch > 0) return o.batch;
+  // Auto: at least four chunks per thread for balance, a multiple of 8 (an AVX-512 register) from 8
+  // to 64 lanes (a batch of 64 keeps its parameters, ~200 KB, in the core's L2 cache).
+  const long per = (total + 4L * o.threads - 1) / (4L * o.threads);
+  return std::clamp((per + 7) / 8 * 8, 8L, 64L);
 }
 
 MonteCarloResult RunMonteCarlo(const MonteCarloOptions& o, long first, long last,
@@ -282,15 +318,28 @@ MonteCarloResult RunMonteCarlo(const MonteCarloOptions& o, long first, long last
   result.samples.resize(static_cast<std::size_t>(total));
   auto slot = [&](long i) { return &result.samples[static_cast<std::size_t>(i - first)]; };
 
-  const int workers = static_cast<int>(std::min<long>(o.threads, std::max<long>(total, 1)));
+  const long chunk = BatchSize(o, total);
+  // Samples [i, min(i + chunk, last)): one at a time on the scalar loop, or as one batch.
+  auto run_chunk = [&](long i, Workspace* ws) {
+    const long end = std::min(last, i + chunk);
+    if (o.batch == kBatchOff) {
+      for (long j = i; j < end; ++j) RunSample(st, j, ws, slot(j));
+    } else {
+      RunBatch(st, i, end, ws, slot(i));
+    }
+    return end - i;
+  };
+  const long chunks = (total + chunk - 1) / chunk;
+  const int workers = static_cast<int>(std::min<long>(o.threads, std::max<long>(chunks, 1)));
   if (workers <= 1) {
     Workspace ws;
-    for (long i = first; i < last; ++i) {
-      RunSample(st, i, &ws, slot(i));
-      if (progress) progress(i - first + 1, total);
+    long done = 0;
+    for (long i = first; i < last; i += chunk) {
+      done += run_chunk(i, &ws);
+      if (progress) progress(done, total);
     }
   } else {
-    // Workers take the next index from a shared counter and write only their sample's slot, so
+    // Workers take the next chunk from a shared counter and write only its samples' slots, so
     // which thread runs a sample changes nothing in its result.
     std::atomic<long> next{first};
     std::atomic<bool> stop{false};
@@ -303,12 +352,12 @@ MonteCarloResult RunMonteCarlo(const MonteCarloOptions& o, long first, long last
       try {
         Workspace ws;
         while (!stop.load(std::memory_order_relaxed)) {
-          const long i = next.fetch_add(1);
+          const long i = next.fetch_add(chunk);
           if (i >= last) break;
-          RunSample(st, i, &ws, slot(i));
+          const long ran = run_chunk(i, &ws);
           {
             const std::lock_guard<std::mutex> lock(mutex);
-            ++done;
+            done += ran;
           }
           changed.notify_one();
         }

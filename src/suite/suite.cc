@@ -15,6 +15,8 @@
 
 #include "rovbench/common/angles.h"
 #include "rovbench/common/errors.h"
+#include "rovbench/sim/batch_closed_loop.h"
+#include "rovbench/sim/batch_plant.h"
 #include "rovbench/study/montecarlo.h"
 #include "rovbench/version.h"
 
@@ -105,6 +107,47 @@ struct Prepared {
   std::vector<std::vector<ResolvedParameter>> families;  // per scenario (empty when no family)
 };
 
+// Family sample task.sample of its scenario: the drawn scenario and plant, or why the draw was
+// rejected ("sample k: ...").
+std::string DrawSample(const Suite& suite, const Prepared& p, const Task& task, ClosedLoopScenario* scenario,
+                       std::unique_ptr<Model>* drawn) {
+  const SuiteScenario& s = suite.scenarios[static_cast<std::size_t>(task.scenario)];
+  const SuiteFamily& f = *s.family;
+  const std::uint64_t seed = SampleSeed(f.seed, static_cast<std::uint64_t>(task.sample));
+  std::mt19937_64 rng(seed);
+  const Vehicle& nominal = s.plant_vehicle ? *s.plant_vehicle : suite.vehicle;
+  DrawnSample d = Draw(p.families[static_cast<std::size_t>(task.scenario)], nominal, *scenario, rng);
+  if (!d.rejection.empty()) return fmt::format("sample {}: {}", task.sample, d.rejection);
+  if (!scenario->noise_std.isZero(0.0) || scenario->observation != Observation::State)
+    d.scenario.noise_seed = SampleSeed(seed, 0);
+  *drawn = std::make_unique<Model>(MakeModel(d.vehicle, "drawn vehicle"));
+  *scenario = d.scenario;
+  return "";
+}
+
+// The suite's metrics of a completed run's log, whether they are numbers, and the first criterion
+// missed.
+void Score(const SuiteScenario& s, double Ts, TaskResult* out) {
+  out->metrics = ComputeSuiteMetrics(out->log, Ts, s.bands);
+  out->ok = true;
+  for (double v : out->metrics) {
+    if (std::isnan(v) || (std::isinf(v) && v < 0)) {
+      out->ok = false;
+      out->reason = "a metric is not a number";
+    }
+  }
+  if (out->ok) out->criterion = MissedCriterion(s, out->metrics);
+}
+
+// What RunTask does with a finished task's log.
+void TrimLog(bool keep_log, double log_period_s, double Ts, TaskResult* out) {
+  if (!keep_log) {
+    out->log = ClosedLoopResult{};
+  } else if (log_period_s > 0.0) {
+    Decimate(&out->log, std::max(1, static_cast<int>(std::lround(log_period_s / Ts))));
+  }
+}
+
 void RunTask(const Suite& suite, const Prepared& p, const ControllerSpec& spec, const Task& task,
              bool keep_log, double log_period_s, TaskResult* out) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -116,34 +159,18 @@ void RunTask(const Suite& suite, const Prepared& p, const ControllerSpec& spec, 
   const Model* plant = p.plants[idx].get();
   try {
     if (task.sample >= 0) {
-      const SuiteFamily& f = *s.family;
-      const std::uint64_t seed = SampleSeed(f.seed, static_cast<std::uint64_t>(task.sample));
-      std::mt19937_64 rng(seed);
-      const Vehicle& nominal = s.plant_vehicle ? *s.plant_vehicle : suite.vehicle;
-      DrawnSample d = Draw(p.families[idx], nominal, scenario, rng);
-      if (!d.rejection.empty()) {
-        out->reason = fmt::format("sample {}: {}", task.sample, d.rejection);
+      const std::string rejection = DrawSample(suite, p, task, &scenario, &drawn);
+      if (!rejection.empty()) {
+        out->reason = rejection;
         return;
       }
-      if (!scenario.noise_std.isZero(0.0) || scenario.observation != Observation::State)
-        d.scenario.noise_seed = SampleSeed(seed, 0);
-      drawn = std::make_unique<Model>(MakeModel(d.vehicle, "drawn vehicle"));
       plant = drawn.get();
-      scenario = d.scenario;
     }
     ControllerSpec baseline_spec;  // the tuned PID-P
     const std::unique_ptr<Controller> controller =
         MakeController(task.baseline ? baseline_spec : spec, p.design);
     RunClosedLoop(*plant, *controller, *p.allocators[idx], scenario, &out->log);
-    out->metrics = ComputeSuiteMetrics(out->log, scenario.control_period_s, s.bands);
-    out->ok = true;
-    for (double v : out->metrics) {
-      if (std::isnan(v) || (std::isinf(v) && v < 0)) {
-        out->ok = false;
-        out->reason = "a metric is not a number";
-      }
-    }
-    if (out->ok) out->criterion = MissedCriterion(s, out->metrics);
+    Score(s, scenario.control_period_s, out);
   } catch (const std::exception& e) {
     // A controller's failure (RunError from the harness, a process that died, a Python exception,
     // an InputError while building it on this scenario) is that run's result.
@@ -151,12 +178,84 @@ void RunTask(const Suite& suite, const Prepared& p, const ControllerSpec& spec, 
     out->reason = task.sample >= 0 ? fmt::format("sample {}: {}", task.sample, e.what()) : e.what();
     out->metrics = NaNMetrics();
   }
-  if (!keep_log) {
-    out->log = ClosedLoopResult{};
-  } else if (log_period_s > 0.0) {
-    Decimate(&out->log, std::max(1, static_cast<int>(std::lround(log_period_s / scenario.control_period_s))));
-  }
+  TrimLog(keep_log, log_period_s, scenario.control_period_s, out);
   out->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+}
+
+// Family samples tasks[first, last) of one scenario on the batched closed loop
+// (sim/batch_closed_loop.h), each lane logging its run for the suite's metrics; a sample whose draw
+// does not batch, or a batch the loop refuses, runs task by task (RunTask). A lane's result does not
+// depend on the batch, so the scorecard does not depend on the batch size or the thread count.
+void RunFamilyBatch(const Suite& suite, const Prepared& p, const ControllerSpec& spec,
+                    const std::vector<Task>& tasks, std::size_t first, std::size_t last, bool keep_log,
+                    double log_period_s, std::vector<TaskResult>* results) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const SuiteScenario& s = suite.scenarios[static_cast<std::size_t>(tasks[first].scenario)];
+  const auto idx = static_cast<std::size_t>(tasks[first].scenario);
+  ClosedLoopScenario base = s.task.scenario;
+  base.name = s.name;
+  const double Ts = base.control_period_s;
+  std::vector<std::unique_ptr<Model>> plants;
+  std::vector<std::unique_ptr<Controller>> controllers;
+  std::vector<BatchLane> lanes;
+  std::vector<std::size_t> which;
+  auto scalar = [&](std::size_t i) {
+    RunTask(suite, p, spec, tasks[i], keep_log, log_period_s, &(*results)[i]);
+  };
+  const bool batches = UnbatchableScenario(base).empty();
+  for (std::size_t i = first; i < last; ++i) {
+    TaskResult& out = (*results)[i];
+    if (!batches) {
+      scalar(i);
+      continue;
+    }
+    try {
+      ClosedLoopScenario scenario = base;
+      std::unique_ptr<Model> drawn;
+      const std::string rejection = DrawSample(suite, p, tasks[i], &scenario, &drawn);
+      if (!rejection.empty()) {
+        out.reason = rejection;
+        continue;
+      }
+      if (!UnbatchableOption(*drawn, scenario.environment).empty()) {
+        scalar(i);
+        continue;
+      }
+      controllers.push_back(MakeController(spec, p.design));
+      lanes.push_back({drawn.get(), controllers.back().get(), p.allocators[idx].get(), scenario.environment,
+                       scenario.initial_state});
+      plants.push_back(std::move(drawn));
+      which.push_back(i);
+    } catch (const std::exception& e) {
+      out.ok = false;
+      out.reason = fmt::format("sample {}: {}", tasks[i].sample, e.what());
+    }
+  }
+  if (lanes.empty()) return;
+  std::vector<BatchLaneResult> batch;
+  try {
+    batch = RunBatchClosedLoop(base, lanes, true);
+  } catch (const std::exception&) {
+    // A controller that fails to start (a process, a plugin) or a lane the batch refuses: each task
+    // alone, which records its own reason.
+    for (std::size_t i : which) scalar(i);
+    return;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  for (std::size_t l = 0; l < which.size(); ++l) {
+    TaskResult& out = (*results)[which[l]];
+    if (batch[l].ok) {
+      out.log = std::move(batch[l].log);
+      Score(s, Ts, &out);
+    } else {
+      out.ok = false;
+      out.reason = fmt::format("sample {}: {}", tasks[which[l]].sample, batch[l].reason);
+      out.metrics = NaNMetrics();
+      out.log = std::move(batch[l].log);
+    }
+    TrimLog(keep_log, log_period_s, Ts, &out);
+    out.wall_s = wall / static_cast<double>(which.size());
+  }
 }
 
 double MeanScore(const SuiteScenario& s, const SuiteMetricValues& m) {
@@ -349,8 +448,25 @@ SuiteResult RunSuite(const Suite& suite, const ControllerSpec& spec, const Contr
     if (options.baseline) tasks.push_back({i, s.family ? 0 : -1, true});
   }
   std::vector<TaskResult> results(tasks.size());
+  // Work items: a single task, or up to kFamilyBatch consecutive samples of one family, which run
+  // as one batch on the SIMD lanes (options.batch).
+  constexpr std::size_t kFamilyBatch = 16;  // 16 logs of a 300 s run: ~100 MB at once per thread
+  struct Item {
+    std::size_t first, last;
+  };
+  std::vector<Item> items;
+  for (std::size_t i = 0; i < tasks.size();) {
+    std::size_t j = i + 1;
+    if (options.batch && tasks[i].sample >= 0 && !tasks[i].baseline) {
+      while (j < tasks.size() && j - i < kFamilyBatch && tasks[j].scenario == tasks[i].scenario &&
+             tasks[j].sample >= 0 && !tasks[j].baseline)
+        ++j;
+    }
+    items.push_back({i, j});
+    i = j;
+  }
 
-  // Workers take tasks in order from a shared counter; each result has its own slot, so the outcome
+  // Workers take items in order from a shared counter; each result has its own slot, so the outcome
   // does not depend on which thread ran what.
   std::atomic<std::size_t> next{0};
   std::atomic<bool> cancel{false};
@@ -362,10 +478,16 @@ SuiteResult RunSuite(const Suite& suite, const ControllerSpec& spec, const Contr
     for (;;) {
       if (cancel.load()) return;
       const std::size_t i = next.fetch_add(1);
-      if (i >= tasks.size()) return;
-      const Task& t = tasks[i];
+      if (i >= items.size()) return;
+      const Item& item = items[i];
       try {
-        RunTask(suite, p, spec, t, options.keep_logs, options.log_period_s, &results[i]);
+        if (item.last - item.first == 1) {
+          RunTask(suite, p, spec, tasks[item.first], options.keep_logs, options.log_period_s,
+                  &results[item.first]);
+        } else {
+          RunFamilyBatch(suite, p, spec, tasks, item.first, item.last, options.keep_logs,
+                         options.log_period_s, &results);
+        }
       } catch (...) {
         std::lock_guard lock(mutex);
         if (!worker_error) worker_error = std::current_exception();
@@ -373,12 +495,12 @@ SuiteResult RunSuite(const Suite& suite, const ControllerSpec& spec, const Contr
       }
       {
         std::lock_guard lock(mutex);
-        ++done;
+        done += static_cast<long>(item.last - item.first);
       }
       cv.notify_one();
     }
   };
-  const int nthreads = std::min<int>(options.threads, static_cast<int>(tasks.size()));
+  const int nthreads = std::min<int>(options.threads, static_cast<int>(items.size()));
   std::vector<std::thread> pool;
   for (int i = 0; i < nthreads; ++i) pool.emplace_back(work);
   std::exception_ptr progress_error;

@@ -5,6 +5,8 @@
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -130,11 +132,32 @@ TEST(MonteCarloCli, TheFilesDoNotDependOnTheThreadCount) {
       "montecarlo --samples 5 --duration 10 --controllers pid-p,backstepping --quiet --seed 9 ";
   const CmdResult one = RunCli(args + "--threads 1 --out " + dir.Path("one"));
   const CmdResult three = RunCli(args + "--threads 3 --out " + dir.Path("three"));
+  const CmdResult batch2 = RunCli(args + "--threads 2 --batch 2 --out " + dir.Path("batch2"));
   ASSERT_EQ(one.status, 0) << one.output;
   ASSERT_EQ(three.status, 0) << three.output;
+  ASSERT_EQ(batch2.status, 0) << batch2.output;
   EXPECT_TRUE(one.output.empty()) << one.output;  // --quiet
   for (const char* f : {"samples.csv", "summary.csv", "summary.md"}) {
     EXPECT_EQ(ReadAll(dir.Path("one") + "/" + f), ReadAll(dir.Path("three") + "/" + f)) << f;
+    EXPECT_EQ(ReadAll(dir.Path("one") + "/" + f), ReadAll(dir.Path("batch2") + "/" + f)) << f;
+  }
+  // --batch off: the scalar loop, whose last digits differ (docs/batch.md) but whose sample rows and
+  // statuses are the same.
+  const CmdResult off = RunCli(args + "--batch off --out " + dir.Path("off"));
+  ASSERT_EQ(off.status, 0) << off.output;
+  const std::vector<std::string> a = Lines(dir.Path("one") + "/samples.csv"),
+                                 b = Lines(dir.Path("off") + "/samples.csv");
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const std::vector<std::string> x = Cells(a[i]), y = Cells(b[i]);
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t j = 0; j < x.size(); ++j) {
+      if (x[j] == y[j]) continue;
+      // Cells that differ are numbers agreeing to 1e-10 relative (PID-P and backstepping barely amplify
+      // rounding on the book's task).
+      EXPECT_NEAR(std::stod(x[j]), std::stod(y[j]), 1e-10 * std::max(1.0, std::abs(std::stod(y[j]))))
+          << "row " << i << ", column " << j;
+    }
   }
 }
 
@@ -179,6 +202,8 @@ TEST(MonteCarloCli, BadFlagsAndFilesExitWith2AndWriteNothing) {
       {"--samples 0", "--samples: must be >= 1"},
       {"--samples many", "--samples"},
       {"--threads 0", "--threads: must be >= 1"},
+      {"--batch 0", "--batch: '0' is not auto, off or a lane count"},
+      {"--batch fast", "--batch: 'fast'"},
       {"--seed -1", "--seed"},
       {"--controllers pid-p,nope", "nope"},
       {"--controllers pid-p,pid-p", "'pid-p' is listed twice"},

@@ -263,6 +263,49 @@ TEST(BatchClosedLoop, WeightedAllocationAgreesWithTheScalarLoop) {
   }
 }
 
+// With record_logs every lane's log is RunClosedLoop's (PID-P: rounding only, 1e-12 of the size), in
+// both engines; a lane stopped by its controller logs the samples before.
+TEST(BatchClosedLoop, RecordedLogsFollowTheScalarLog) {
+  ClosedLoopScenario sc = BookTaskScenario();
+  sc.duration_s = 30.0;
+  const Model nominal = MakeModel(BenchmarkVehicle());
+  const Allocator allocator(nominal, AllocationMethod::PseudoInverse);
+  const std::vector<LaneSetup> setups = LaneSetups(3, 8);
+  for (const std::string type : {"pid-p", "per-lane-pid"}) {
+    std::vector<std::unique_ptr<Controller>> controllers;
+    std::vector<BatchLane> lanes;
+    for (const LaneSetup& s : setups) {
+      controllers.push_back(Make(type, nominal));
+      lanes.push_back({s.plant.get(), controllers.back().get(), &allocator, s.env, s.x0});
+    }
+    const std::vector<BatchLaneResult> got = RunBatchClosedLoop(sc, lanes, true);
+    for (std::size_t b = 0; b < setups.size(); ++b) {
+      SCOPED_TRACE(type + ", lane " + std::to_string(b));
+      ClosedLoopScenario one = sc;
+      one.environment = setups[b].env;
+      one.initial_state = setups[b].x0;
+      const auto c = Make(type, nominal);
+      const ClosedLoopResult want = RunClosedLoop(*setups[b].plant, *c, allocator, one);
+      const ClosedLoopResult& log = got[b].log;
+      ASSERT_EQ(log.samples(), want.samples());
+      EXPECT_EQ(log.t, want.t);
+      EXPECT_EQ(log.reference, want.reference);
+      EXPECT_TRUE(test::Near(log.states, want.states, 1e-12, 1e-12));
+      EXPECT_TRUE(test::Near(log.commands, want.commands, 1e-10, 1e-12));
+      EXPECT_TRUE(test::Near(log.tau_demand, want.tau_demand, 1e-10, 1e-12));
+      EXPECT_TRUE(test::Near(log.tau_unmet, want.tau_unmet, 1e-10, 1e-12));
+      EXPECT_EQ(log.saturated_samples, want.saturated_samples);
+      // The metrics of the log are the lane's metrics.
+      EXPECT_TRUE(MetricsNear(ComputeMetrics(log, sc.control_period_s), got[b].metrics, 1e-13));
+    }
+  }
+  NanAfter20s bad;
+  const std::vector<BatchLaneResult> failed =
+      RunBatchClosedLoop(sc, {{&nominal, &bad, &allocator, {}, Vec12::Zero()}}, true);
+  ASSERT_FALSE(failed[0].ok);
+  EXPECT_EQ(failed[0].log.samples(), 2000);  // t = 0 .. 19.99 s
+}
+
 // A failing lane stops alone, with the time in its reason; the constrained allocator is not
 // vectorised and runs per lane.
 TEST(BatchClosedLoop, AFailingLaneStopsAloneWithItsReason) {

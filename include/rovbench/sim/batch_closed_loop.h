@@ -44,6 +44,10 @@ struct BatchLaneResult {
   long saturated_samples = 0;  ///< samples with a command on a limit
   Vec12 final_state = Vec12::Zero();  ///< the state at the last sample (or the last good one)
   bool vectorised = false;            ///< the controller ran on the lanes (else per lane)
+  /// With record_logs: the run's log as RunClosedLoop writes it (t, states, commands, reference,
+  /// tau_demand, tau_unmet, saturated_samples; no thrust, estimate or extension rows: the batch has
+  /// ideal thrusters and no filter), up to the failure for a failed lane. Else empty.
+  ClosedLoopResult log;
 };
 
 /// Why the scenario cannot run batched ("" when it can): thruster faults, an observation other than
@@ -62,7 +66,10 @@ bool VectorisedLaw(const Controller& controller, const Allocator& allocator);
 /// A lane that fails (non-finite state or wrench, Euler singularity, a controller's RunError) is
 /// recorded with its reason; the others complete. Controllers that are not vectorised get Reset,
 /// Start and Stop as in RunClosedLoop.
+/// record_logs keeps every lane's full log (12 + n + 18 rows per sample: 6.5 MB per lane for the
+/// 300 s book task), for callers that compute other metrics (the suite's).
 std::vector<BatchLaneResult> RunBatchClosedLoop(const ClosedLoopScenario& scenario,
-                                                const std::vector<BatchLane>& lanes);
+                                                const std::vector<BatchLane>& lanes,
+                                                bool record_logs = false);
 
 }  // namespace rovbench
