@@ -11,11 +11,11 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 # NO_EXTRAS: no LTO; the static libraries are not LTO objects, and the LTO link costs a minute here.
 pybind11_add_module(rovbench_python MODULE NO_EXTRAS src/module.cc src/convert.cc src/bind_vehicle.cc
   src/bind_linear.cc src/bind_runs.cc src/bind_identification.cc src/bind_mat.cc src/bind_montecarlo.cc
-  src/bind_controller.cc src/bind_suite.cc)
+  src/bind_controller.cc src/bind_suite.cc src/bind_learn.cc)
 set(ROVBENCH_PYTHON_OUT ${PROJECT_BINARY_DIR}/python/rovbench)
 set_target_properties(rovbench_python PROPERTIES OUTPUT_NAME _rovbench LIBRARY_OUTPUT_DIRECTORY ${ROVBENCH_PYTHON_OUT})
 target_link_libraries(rovbench_python PRIVATE rovbench::rovbench fmt::fmt)
-# The package's pure-Python files (__init__.py, controller.py, exec_shim.py, dask.py, py.typed) beside
+# The package's pure-Python files (__init__.py, controller.py, envs.py, exec_shim.py, dask.py, py.typed) beside
 # the extension.
 file(GLOB rovbench_py_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rovbench/*.py
   ${CMAKE_CURRENT_SOURCE_DIR}/rovbench/py.typed)

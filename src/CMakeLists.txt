@@ -1,6 +1,6 @@
 # One static library per layer, each depending only on the layers below it:
-#   common <- model <- analysis <- control <- navigation <- sim <- identification, study, bridge <- suite
-#   <- io <- report, web, app
+#   common <- model <- analysis <- control <- navigation <- sim <- identification, study, bridge <- suite,
+#   learn <- io <- report, web, app
 # and rovbench::rovbench, all of them. Public headers are in include/rovbench/<layer>/.
 
 # add_rovbench_layer(NAME SOURCES ... [PUBLIC deps ...] [PRIVATE deps ...]): rovbench::NAME.
@@ -27,6 +27,7 @@ add_subdirectory(sim)
 add_subdirectory(identification)
 add_subdirectory(study)
 add_subdirectory(bridge)
+add_subdirectory(learn)
 add_subdirectory(suite)
 add_subdirectory(io)
 add_subdirectory(report)
@@ -37,5 +38,5 @@ add_subdirectory(app)
 add_library(rovbench_all INTERFACE)
 add_library(rovbench::rovbench ALIAS rovbench_all)
 set_target_properties(rovbench_all PROPERTIES EXPORT_NAME rovbench)
-target_link_libraries(rovbench_all INTERFACE rovbench::app rovbench::report rovbench::web)
+target_link_libraries(rovbench_all INTERFACE rovbench::app rovbench::report rovbench::web rovbench::learn)
 set_property(GLOBAL APPEND PROPERTY ROVBENCH_LAYERS rovbench_all)

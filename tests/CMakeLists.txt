@@ -89,6 +89,7 @@ rovbench_test(test_study
   study/montecarlo_test.cc
 )
 rovbench_test(test_suite suite/suite_test.cc)
+rovbench_test(test_learn learn/batch_simulator_test.cc)
 # The bridge layer: controllers in child processes (exec protocol) and a C++ plugin, built as a
 # MODULE the way a user builds one out of tree.
 add_library(rovbench_test_plugin MODULE bridge/test_plugin.cc)

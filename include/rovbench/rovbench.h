@@ -48,6 +48,7 @@
 #include "rovbench/io/suite_yaml.h"
 #include "rovbench/io/uncertainty_yaml.h"
 #include "rovbench/io/vehicle_yaml.h"
+#include "rovbench/learn/batch_simulator.h"
 #include "rovbench/model/dynamics.h"
 #include "rovbench/model/reduced_models.h"
 #include "rovbench/model/thruster.h"

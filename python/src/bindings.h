@@ -21,5 +21,7 @@ void BindMat(pybind11::module_& m);
 void BindMonteCarlo(pybind11::module_& m);
 /// suite_list, suite_run: the benchmark suite (bind_suite.cc).
 void BindSuite(pybind11::module_& m);
+/// _BatchSimulator: the engine of rovbench.VecEnv / rovbench.Env (bind_learn.cc).
+void BindLearn(pybind11::module_& m);
 
 }  // namespace rovbench::python

@@ -61,4 +61,5 @@ PYBIND11_MODULE(_rovbench, m) {
   python::BindMat(m);
   python::BindMonteCarlo(m);
   python::BindSuite(m);
+  python::BindLearn(m);
 }

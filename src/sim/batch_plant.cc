@@ -190,7 +190,8 @@ void BatchPlant::HoldCommands(int lane, const VecX& command_V) {
                                  command_V.size(), thrusters_));
   }
   // The same wrench as Plant::HoldCommands: T F_T sat(u), plus the lane's constant body disturbance.
-  Vec6 tau = ThrusterWrench(m, command_V, nullptr);
+  // The saturated commands go into a scratch vector sized once: no heap traffic per call.
+  Vec6 tau = ThrusterWrench(m, command_V, &saturated_);
   const Disturbance& dist = environments_[static_cast<std::size_t>(lane)].disturbance;
   if (dist.kind == Disturbance::Kind::Constant) tau += dist.constant;
   for (int b = lane; b < (lane == lanes_ - 1 ? d_.padded : lane + 1); ++b) {

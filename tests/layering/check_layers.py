@@ -9,7 +9,7 @@ import os
 import re
 import sys
 
-ORDER = [["common"], ["model"], ["analysis"], ["control"], ["navigation"], ["sim"], ["identification", "study", "bridge"], ["suite"], ["io"],
+ORDER = [["common"], ["model"], ["analysis"], ["control"], ["navigation"], ["sim"], ["identification", "study", "bridge"], ["suite", "learn"], ["io"],
          ["report", "web", "app"]]
 RANK = {layer: i for i, group in enumerate(ORDER) for layer in group}
 

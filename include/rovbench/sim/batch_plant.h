@@ -106,6 +106,7 @@ class BatchPlant {
   std::vector<Environment> environments_;
   Data d_;
   std::vector<std::string> failure_;
+  VecX saturated_;  ///< HoldCommands' scratch
 };
 
 }  // namespace rovbench
