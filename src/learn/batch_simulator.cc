@@ -80,6 +80,9 @@ Model NominalModel(const BatchSimulatorOptions& o) {
   Model m = MakeModel(o.vehicle, "batch simulator: vehicle");
   const std::string why = UnbatchableOption(m, o.environment);
   if (!why.empty()) Bad(fmt::format("vehicle / environment: {} does not batch on SIMD lanes", why));
+  // The actions set the thrust directly (BatchPlant::HoldWrench), which thruster dynamics would bypass.
+  if (!m.ideal_thrusters)
+    Bad("vehicle: thruster dynamics: the environments take ideal thrusters (the action is the thrust)");
   return m;
 }
 

@@ -195,7 +195,7 @@ void RunVectorised(const ClosedLoopScenario& sc, const Grid& g, int law, const s
   const LoopView lv{
       batch_detail::View{P, d.x.data(), d.tau.data(), d.m_inv.data(), d.m_rb.data(), d.m_a.data(),
                          d.d_l.data(), d.d_q.data(), d.restoring.data(), d.current.data(), d.ok.data(),
-                         d.fail_time.data(), d.fail_kind.data(), d.margin_cos},
+                         d.fail_time.data(), d.fail_kind.data(), d.margin_cos, nullptr},
       law,
       n,
       gains.data(),
@@ -480,7 +480,9 @@ std::vector<BatchLaneResult> RunBatchClosedLoop(const ClosedLoopScenario& sc,
       results[i].final_state = l.initial_state;
       continue;
     }
-    const int law = VectorisedLaw(*l.controller, *l.allocator) ? LawOf(*l.controller) : -1;
+    // A plant with thruster dynamics runs per lane: the vectorised laws hold a wrench, not commands.
+    const int law =
+        l.plant->ideal_thrusters && VectorisedLaw(*l.controller, *l.allocator) ? LawOf(*l.controller) : -1;
     (law >= 0 ? by_law[static_cast<std::size_t>(law)] : per_lane).push_back(static_cast<int>(i));
   }
   const Grid g(sc);

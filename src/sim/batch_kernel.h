@@ -20,6 +20,24 @@ namespace rovbench::batch_detail {
 // Layout: packs of 8 lanes, each pack's rows contiguous (row k of lane b of an array of K rows at
 // ((b / 8) K + k) 8 + b % 8), so that a pack's parameters share cache lines however many lanes there
 // are (plain rows of 1024 lanes put each of a pack's 180 matrix entries on its own line).
+// Thruster dynamics (model/thruster.h) on the lanes that have them: one state per thruster (the
+// thrust F [N] of a first-order thruster, the shaft speed n [rad/s] of a propeller; unused for a
+// static one), integrated with the rigid body. Lanes without thruster models keep the held wrench.
+inline constexpr int kMaxBatchThrusters = 16;
+struct ThrusterView {
+  int n;                 // thrusters, <= kMaxBatchThrusters
+  double* state;         // n rows
+  const double* dyn;     // 1 row: 1 where the lane has thruster models (else its held wrench acts)
+  const double* kind;    // n rows: 0 static, 1 first-order, 2 propeller
+  const double* steady;  // n rows: F_ss(u) of the held command [N]
+  const double* tc;      // n rows: first-order time constant [s]
+  const double* rate;    // n rows: first-order rate limit [N/s], +inf for none
+  const double* c;       // n rows: propeller thrust coefficient [N s^2/rad^2]
+  const double* b;       // n rows: propeller drag b [1/rad]
+  const double* matrix;  // 6 n rows: T (thruster configuration), entry (i, j) in row n i + j
+  const double* dist;    // 6 rows: constant body disturbance [N, N m]
+};
+
 struct View {
   std::size_t padded;        // lanes, a multiple of 8
   double* x;                 // 12 rows: the state
@@ -35,6 +53,7 @@ struct View {
   double* fail_time;         // padded
   unsigned char* fail_kind;  // padded: 1 non-finite, 2 Euler singular
   double margin_cos;
+  const ThrusterView* thrusters = nullptr;  // null when no lane has thruster dynamics
 };
 
 struct StepKernel {
@@ -145,7 +164,7 @@ inline void Coriolis(const double* m, std::size_t o, const P (&nu)[6], P (&f)[6]
 
 // x_dot = f(x) for the pack of lanes at offset o (StateDerivative of dynamics.cc).
 template <class P>
-inline void Rhs(const View& d, std::size_t o, const P (&x)[12], P (&xd)[12]) {
+inline void Rhs(const View& d, std::size_t o, const P (&x)[12], const P (&tau)[6], P (&xd)[12]) {
   // Row k of an array of `rows` rows, for this pack.
   auto ld = [&](const double* v, std::size_t rows, std::size_t k) -> P {
     return P::load_unaligned(v + ((o / 8) * rows + k) * 8 + o % 8);
@@ -169,12 +188,12 @@ inline void Rhs(const View& d, std::size_t o, const P (&x)[12], P (&xd)[12]) {
   const P wb = ld(d.restoring, 4, 0), xm = ld(d.restoring, 4, 1), ym = ld(d.restoring, 4, 2),
           zm = ld(d.restoring, 4, 3);
   P f[6];
-  f[0] = ld(d.tau, 6, 0) - wb * st;
-  f[1] = ld(d.tau, 6, 1) + wb * ct * sf;
-  f[2] = ld(d.tau, 6, 2) + wb * ct * cf;
-  f[3] = ld(d.tau, 6, 3) - (-ym * ct * cf + zm * ct * sf);
-  f[4] = ld(d.tau, 6, 4) - (zm * st + xm * ct * cf);
-  f[5] = ld(d.tau, 6, 5) - (-xm * ct * sf - ym * st);
+  f[0] = tau[0] - wb * st;
+  f[1] = tau[1] + wb * ct * sf;
+  f[2] = tau[2] + wb * ct * cf;
+  f[3] = tau[3] - (-ym * ct * cf + zm * ct * sf);
+  f[4] = tau[4] - (zm * st + xm * ct * cf);
+  f[5] = tau[5] - (-xm * ct * sf - ym * st);
   // The current in the body frame, nu_r = nu - [R' v_c; 0] and nu_c_dot = [-w x R' v_c; 0].
   const P vn = ld(d.current, 3, 0), ve = ld(d.current, 3, 1), vd = ld(d.current, 3, 2);
   const P c0 = r00 * vn + r10 * ve + r20 * vd;
@@ -198,21 +217,114 @@ inline void Rhs(const View& d, std::size_t o, const P (&x)[12], P (&xd)[12]) {
   for (int i = 0; i < 6; ++i) xd[6 + i] = nd[i];
 }
 
+// The wrench of the thrusters' states on the lanes with thruster dynamics (the held wrench on the
+// others) and the states' rates: Plant::operator()'s general path, thruster by thruster.
+template <class P>
+inline void ThrusterRhs(const View& d, std::size_t o, const P* s, P (&tau)[6], P* sd) {
+  const ThrusterView& t = *d.thrusters;
+  const auto n = static_cast<std::size_t>(t.n);
+  auto ld = [&](const double* v, std::size_t rows, std::size_t k) -> P {
+    return P::load_unaligned(v + ((o / 8) * rows + k) * 8 + o % 8);
+  };
+  P F[kMaxBatchThrusters];
+  for (std::size_t j = 0; j < n; ++j) {
+    const P kind = ld(t.kind, n, j), steady = ld(t.steady, n, j), c = ld(t.c, n, j);
+    const auto first = kind == P(1.0), prop = kind == P(2.0);
+    // ThrustFromState and ThrusterStateRate (model/thruster.cc).
+    F[j] = xsimd::select(prop, c * s[j] * xsimd::abs(s[j]), xsimd::select(first, s[j], steady));
+    const P rate_limit = ld(t.rate, n, j);
+    P lag = (steady - s[j]) / ld(t.tc, n, j);
+    lag = xsimd::select(lag < -rate_limit, -rate_limit, xsimd::select(rate_limit < lag, rate_limit, lag));
+    const P spin = ld(t.b, n, j) * (steady / c - s[j] * xsimd::abs(s[j]));
+    sd[j] = xsimd::select(prop, spin, xsimd::select(first, lag, P(0.0)));
+  }
+  const auto dyn = ld(t.dyn, 1, 0) != P(0.0);
+  for (std::size_t i = 0; i < 6; ++i) {
+    P w = ld(t.matrix, 6 * n, n * i) * F[0];
+    for (std::size_t j = 1; j < n; ++j) w = w + ld(t.matrix, 6 * n, n * i + j) * F[j];
+    tau[i] = xsimd::select(dyn, w + ld(t.dist, 6, i), ld(d.tau, 6, i));
+  }
+}
+
+// RK4 of the rigid body and the thruster states together, for a batch where some lane has
+// thruster dynamics.
+template <class P, class M>
+inline void Rk4PackThrusters(const View& dv, std::size_t o, P (&x)[12], M& running, double t0, double h,
+                             int steps) {
+  constexpr std::size_t W = P::size;
+  const View* d = &dv;
+  const ThrusterView& t = *d->thrusters;
+  const int n = t.n;
+  const P h2(0.5 * h), h6(h / 6.0), h3(h / 3.0), hh(h), margin(d->margin_cos);
+  double* sb = t.state + (o / 8) * static_cast<std::size_t>(n) * 8 + o % 8;
+  P s[kMaxBatchThrusters];
+  for (int j = 0; j < n; ++j) s[j] = P::load_unaligned(sb + j * 8);
+  for (int k = 0; k < steps && xsimd::any(running); ++k) {
+    P k1[12], k2[12], k3[12], k4[12], y[12], tau[6];
+    P q1[kMaxBatchThrusters], q2[kMaxBatchThrusters], q3[kMaxBatchThrusters], q4[kMaxBatchThrusters],
+        z[kMaxBatchThrusters];
+    ThrusterRhs(*d, o, s, tau, q1);
+    Rhs(*d, o, x, tau, k1);
+    for (int i = 0; i < 12; ++i) y[i] = x[i] + h2 * k1[i];
+    for (int j = 0; j < n; ++j) z[j] = s[j] + h2 * q1[j];
+    ThrusterRhs(*d, o, z, tau, q2);
+    Rhs(*d, o, y, tau, k2);
+    for (int i = 0; i < 12; ++i) y[i] = x[i] + h2 * k2[i];
+    for (int j = 0; j < n; ++j) z[j] = s[j] + h2 * q2[j];
+    ThrusterRhs(*d, o, z, tau, q3);
+    Rhs(*d, o, y, tau, k3);
+    for (int i = 0; i < 12; ++i) y[i] = x[i] + hh * k3[i];
+    for (int j = 0; j < n; ++j) z[j] = s[j] + hh * q3[j];
+    ThrusterRhs(*d, o, z, tau, q4);
+    Rhs(*d, o, y, tau, k4);
+    for (int i = 0; i < 12; ++i) y[i] = x[i] + h6 * k1[i] + h3 * k2[i] + h3 * k3[i] + h6 * k4[i];
+    for (int j = 0; j < n; ++j) z[j] = s[j] + h6 * q1[j] + h3 * q2[j] + h3 * q3[j] + h6 * q4[j];
+    auto finite = xsimd::isfinite(y[0]);
+    for (int i = 1; i < 12; ++i) finite = finite && xsimd::isfinite(y[i]);
+    for (int j = 0; j < n; ++j) finite = finite && xsimd::isfinite(z[j]);
+    const auto good = running && finite && (xsimd::abs(xsimd::cos(y[4])) >= margin);
+    if (xsimd::any(running && !good)) {
+      alignas(64) double was[W], now[W], fin[W];
+      xsimd::select(running, P(1.0), P(0.0)).store_aligned(was);
+      xsimd::select(good, P(1.0), P(0.0)).store_aligned(now);
+      xsimd::select(finite, P(1.0), P(0.0)).store_aligned(fin);
+      for (std::size_t l = 0; l < W; ++l) {
+        if (was[l] != 0.0 && now[l] == 0.0) {
+          d->ok[o + l] = 0.0;
+          d->fail_time[o + l] = t0 + static_cast<double>(k + 1) * h;
+          d->fail_kind[o + l] = fin[l] != 0.0 ? 2 : 1;
+        }
+      }
+      running = good;
+    }
+    for (int i = 0; i < 12; ++i) x[i] = xsimd::select(running, y[i], x[i]);
+    for (int j = 0; j < n; ++j) s[j] = xsimd::select(running, z[j], s[j]);
+  }
+  for (int j = 0; j < n; ++j) s[j].store_unaligned(sb + j * 8);
+}
+
 // `steps` RK4 steps of the pack at offset o from t0, for the lanes in `running` (updated as lanes stop).
 template <class P, class M>
 inline void Rk4Pack(const View& dv, std::size_t o, P (&x)[12], M& running, double t0, double h, int steps) {
   constexpr std::size_t W = P::size;
   const View* d = &dv;
   const P h2(0.5 * h), h6(h / 6.0), h3(h / 3.0), hh(h), margin(d->margin_cos);
+  if (d->thrusters != nullptr) {
+    Rk4PackThrusters(*d, o, x, running, t0, h, steps);
+    return;
+  }
+  P tau[6];
+  for (int i = 0; i < 6; ++i)
+    tau[i] = P::load_unaligned(d->tau + ((o / 8) * 6 + static_cast<std::size_t>(i)) * 8 + o % 8);
   for (int k = 0; k < steps && xsimd::any(running); ++k) {
     P k1[12], k2[12], k3[12], k4[12], y[12];
-    Rhs(*d, o, x, k1);
+    Rhs(*d, o, x, tau, k1);
     for (int i = 0; i < 12; ++i) y[i] = x[i] + h2 * k1[i];
-    Rhs(*d, o, y, k2);
+    Rhs(*d, o, y, tau, k2);
     for (int i = 0; i < 12; ++i) y[i] = x[i] + h2 * k2[i];
-    Rhs(*d, o, y, k3);
+    Rhs(*d, o, y, tau, k3);
     for (int i = 0; i < 12; ++i) y[i] = x[i] + hh * k3[i];
-    Rhs(*d, o, y, k4);
+    Rhs(*d, o, y, tau, k4);
     for (int i = 0; i < 12; ++i) y[i] = x[i] + h6 * k1[i] + h3 * k2[i] + h3 * k3[i] + h6 * k4[i];
     // The scalar plant's checks, on the whole pack: finite, and away from the Euler singularity.
     auto finite = xsimd::isfinite(y[0]);

@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <utility>
 
 #include "batch_kernel.h"
 #include "rovbench/common/errors.h"
+#include "rovbench/model/thruster.h"
 
 namespace rovbench {
 
@@ -54,7 +56,8 @@ Isa Chosen() {
 }  // namespace
 
 std::string UnbatchableOption(const Model& model, const Environment& e) {
-  if (!model.ideal_thrusters) return "thruster dynamics";
+  if (!model.ideal_thrusters && model.vehicle.thruster_count() > batch_detail::kMaxBatchThrusters)
+    return fmt::format("thruster dynamics on more than {} thrusters", batch_detail::kMaxBatchThrusters);
   if (e.tether) return "a tether";
   if (e.current_variation.gauss_markov || !e.current_variation.profile_depth_m.empty())
     return "a time- or depth-varying current";
@@ -94,6 +97,8 @@ BatchPlant::BatchPlant(std::vector<Model> models, const std::vector<Environment>
   d_.fail_time.assign(S, 0.0);
   d_.fail_kind.assign(S, 0);
   d_.margin_cos = models_[0].euler_margin_cos;
+  if (std::any_of(models_.begin(), models_.end(), [](const Model& m) { return !m.ideal_thrusters; }))
+    EnableThrusters();
   isa_ = static_cast<int>(Chosen());
   failure_.assign(static_cast<std::size_t>(lanes_), "");
   for (int b = 0; b < lanes_; ++b) Pack(b);
@@ -127,9 +132,75 @@ void BatchPlant::Pack(int lane) {
     d_.ok[at] = 1.0;
     d_.fail_time[at] = 0.0;
     d_.fail_kind[at] = 0;
+    if (d_.dynamic) {
+      // Rows that a lane's model does not use hold harmless values (no division by zero).
+      const auto n = static_cast<std::size_t>(thrusters_);
+      const bool dyn = !m.ideal_thrusters;
+      d_.th_dyn[at] = dyn ? 1.0 : 0.0;
+      for (std::size_t j = 0; j < n; ++j) {
+        const ThrusterModel* tm = dyn && !v.thruster_models.empty() ? &v.thruster_models[j] : nullptr;
+        const int kind = tm == nullptr ? 0 : static_cast<int>(tm->kind);
+        d_.th_kind[At(n, j, at)] = kind == static_cast<int>(ThrusterModel::Kind::FirstOrder)  ? 1.0
+                                   : kind == static_cast<int>(ThrusterModel::Kind::Propeller) ? 2.0
+                                                                                              : 0.0;
+        const bool first = d_.th_kind[At(n, j, at)] == 1.0, prop = d_.th_kind[At(n, j, at)] == 2.0;
+        d_.th_tc[At(n, j, at)] = first ? tm->time_constant_s : 1.0;
+        d_.th_rate[At(n, j, at)] =
+            first && tm->rate_limit_N_s > 0.0 ? tm->rate_limit_N_s : std::numeric_limits<double>::infinity();
+        d_.th_c[At(n, j, at)] = prop ? tm->thrust_coefficient_N_s2 : 1.0;
+        d_.th_b[At(n, j, at)] = prop ? PropellerDrag(*tm) : 0.0;
+        for (std::size_t i = 0; i < 6; ++i) {
+          d_.th_matrix[At(6 * n, n * i + j, at)] =
+              v.thruster_matrix(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+        }
+      }
+      const Disturbance& dist = e.disturbance;
+      for (std::size_t i = 0; i < 6; ++i) {
+        d_.th_dist[At(6, i, at)] =
+            dist.kind == Disturbance::Kind::Constant ? dist.constant(static_cast<Eigen::Index>(i)) : 0.0;
+      }
+    }
   }
   failure_[static_cast<std::size_t>(lane)].clear();
   HoldCommands(lane, VecX::Zero(thrusters_));
+  ResetThrusters(lane);
+}
+
+// The thruster-dynamics arrays, once some lane needs them (the lanes are packed after this).
+void BatchPlant::EnableThrusters() {
+  d_.dynamic = true;
+  const auto n = static_cast<std::size_t>(thrusters_), S = static_cast<std::size_t>(d_.padded);
+  for (auto* v : {&d_.th_state, &d_.th_kind, &d_.th_steady, &d_.th_tc, &d_.th_rate, &d_.th_c, &d_.th_b})
+    v->assign(n * S, 0.0);
+  d_.th_dyn.assign(S, 0.0);
+  d_.th_matrix.assign(6 * n * S, 0.0);
+  d_.th_dist.assign(6 * S, 0.0);
+}
+
+// Plant::InitialState's thruster states: each at the steady thrust of 0 V.
+void BatchPlant::ResetThrusters(int lane) {
+  if (!d_.dynamic) return;
+  const Model& m = models_[static_cast<std::size_t>(lane)];
+  const auto n = static_cast<std::size_t>(thrusters_);
+  for (int b = lane; b < (lane == lanes_ - 1 ? d_.padded : lane + 1); ++b) {
+    for (std::size_t j = 0; j < n; ++j) {
+      double s0 = 0.0;
+      if (!m.ideal_thrusters && !m.vehicle.thruster_models.empty()) {
+        const ThrusterModel& tm = m.vehicle.thruster_models[j];
+        if (tm.HasState()) s0 = ThrusterStateForThrust(tm, SteadyThrust(tm, m.vehicle.thruster_gain, 0.0));
+      }
+      d_.th_state[At(n, j, static_cast<std::size_t>(b))] = s0;
+    }
+  }
+}
+
+VecX BatchPlant::ThrusterStates(int lane) const {
+  VecX s = VecX::Zero(thrusters_);
+  if (!d_.dynamic) return s;
+  const auto n = static_cast<std::size_t>(thrusters_);
+  for (std::size_t j = 0; j < n; ++j)
+    s(static_cast<Eigen::Index>(j)) = d_.th_state[At(n, j, static_cast<std::size_t>(lane))];
+  return s;
 }
 
 void BatchPlant::Replace(int lane, Model model, const Environment& environment) {
@@ -142,6 +213,12 @@ void BatchPlant::Replace(int lane, Model model, const Environment& environment) 
   if (!why.empty()) {
     throw InputError(
         fmt::format("batched plant: lane {}: {} does not batch; run it on the scalar plant", lane, why));
+  }
+  if (!model.ideal_thrusters && !d_.dynamic) {
+    throw InputError(fmt::format(
+        "batched plant: lane {}: thruster dynamics in a batch built without them; build the batch with "
+        "such a lane",
+        lane));
   }
   models_[static_cast<std::size_t>(lane)] = std::move(model);
   environments_[static_cast<std::size_t>(lane)] = environment;
@@ -174,6 +251,7 @@ void BatchPlant::SetState(int lane, const Vec12& x) {
     for (int i = 0; i < 12; ++i)
       d_.x[At(12, static_cast<std::size_t>(i), static_cast<std::size_t>(b))] = x(i);
   }
+  ResetThrusters(lane);
 }
 
 Vec12 BatchPlant::State(int lane) const {
@@ -194,29 +272,48 @@ void BatchPlant::HoldCommands(int lane, const VecX& command_V) {
   Vec6 tau = ThrusterWrench(m, command_V, &saturated_);
   const Disturbance& dist = environments_[static_cast<std::size_t>(lane)].disturbance;
   if (dist.kind == Disturbance::Kind::Constant) tau += dist.constant;
+  const bool dyn = d_.dynamic && !m.ideal_thrusters;
+  const auto n = static_cast<std::size_t>(thrusters_);
   for (int b = lane; b < (lane == lanes_ - 1 ? d_.padded : lane + 1); ++b) {
     for (int i = 0; i < 6; ++i)
       d_.tau[At(6, static_cast<std::size_t>(i), static_cast<std::size_t>(b))] = tau(i);
+    // Thruster dynamics: their target, the steady thrust of the saturated command (Plant's
+    // SteadyFromSaturated).
+    for (std::size_t j = 0; dyn && j < n; ++j) {
+      const auto jj = static_cast<Eigen::Index>(j);
+      d_.th_steady[At(n, j, static_cast<std::size_t>(b))] =
+          m.vehicle.thruster_models.empty()
+              ? m.vehicle.thruster_gain * saturated_(jj)
+              : SteadyThrust(m.vehicle.thruster_models[j], m.vehicle.thruster_gain, saturated_(jj));
+    }
   }
 }
 
 void BatchPlant::Step(double t0, double h, int steps) {
   if (!std::isfinite(h) || h <= 0.0 || steps < 0)
     throw InputError(fmt::format("batched plant: step {} s x {}: must be positive", h, steps));
-  const batch_detail::View v{static_cast<std::size_t>(d_.padded),
-                             d_.x.data(),
-                             d_.tau.data(),
-                             d_.m_inv.data(),
-                             d_.m_rb.data(),
-                             d_.m_a.data(),
-                             d_.d_l.data(),
-                             d_.d_q.data(),
-                             d_.restoring.data(),
-                             d_.current.data(),
-                             d_.ok.data(),
-                             d_.fail_time.data(),
-                             d_.fail_kind.data(),
-                             d_.margin_cos};
+  batch_detail::View v{static_cast<std::size_t>(d_.padded),
+                       d_.x.data(),
+                       d_.tau.data(),
+                       d_.m_inv.data(),
+                       d_.m_rb.data(),
+                       d_.m_a.data(),
+                       d_.d_l.data(),
+                       d_.d_q.data(),
+                       d_.restoring.data(),
+                       d_.current.data(),
+                       d_.ok.data(),
+                       d_.fail_time.data(),
+                       d_.fail_kind.data(),
+                       d_.margin_cos,
+                       nullptr};
+  batch_detail::ThrusterView tv{};
+  if (d_.dynamic) {
+    tv = {thrusters_,          d_.th_state.data(),  d_.th_dyn.data(),  d_.th_kind.data(),
+          d_.th_steady.data(), d_.th_tc.data(),     d_.th_rate.data(), d_.th_c.data(),
+          d_.th_b.data(),      d_.th_matrix.data(), d_.th_dist.data()};
+    v.thrusters = &tv;
+  }
   switch (static_cast<Isa>(isa_)) {
     case Isa::Avx512:
       batch_detail::StepKernel{}(xsimd::avx512f{}, &v, t0, h, steps);

@@ -162,7 +162,7 @@ void RunSample(const Study& st, long index, Workspace* ws, SampleResult* out) {
 }
 
 // Samples [first, last) on the batched closed loop (sim/batch_closed_loop.h), one batch per
-// controller; a sample whose draw does not batch (thruster dynamics, a tether, a varying current,
+// controller; a sample whose draw does not batch (thruster faults, a tether, a varying current,
 // noise) runs on the scalar loop. Each lane's result does not depend on the batch, so the study's
 // results are the same bit for bit for any batch size and thread count.
 void RunBatch(const Study& st, long first, long last, Workspace* ws, SampleResult* out) {

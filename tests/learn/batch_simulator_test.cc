@@ -507,7 +507,7 @@ TEST(BatchSimulator, BadOptionsAndCallsAreNamed) {
   o.vehicle.thruster_models.assign(6, ThrusterModel{});
   o.vehicle.thruster_models[0].kind = ThrusterModel::Kind::FirstOrder;
   o.vehicle.thruster_models[0].time_constant_s = 0.2;
-  EXPECT_NE(message([&] { BatchSimulator s(o); }).find("thruster dynamics does not batch"),
+  EXPECT_NE(message([&] { BatchSimulator s(o); }).find("thruster dynamics: the environments take ideal thrusters"),
             std::string::npos);
   o = BatchSimulatorOptions{};
   o.uncertainty.parameters.push_back({"tether.length_m", Distribution{}, ""});

@@ -14,6 +14,7 @@
 #include "rovbench/common/errors.h"
 #include "rovbench/control/controllers.h"
 #include "rovbench/control/factory.h"
+#include "rovbench/model/thruster.h"
 #include "rovbench/model/vehicle.h"
 #include "rovbench/sim/batch_plant.h"
 #include "rovbench/sim/control_scenario.h"
@@ -304,6 +305,45 @@ TEST(BatchClosedLoop, RecordedLogsFollowTheScalarLog) {
       RunBatchClosedLoop(sc, {{&nominal, &bad, &allocator, {}, Vec12::Zero()}}, true);
   ASSERT_FALSE(failed[0].ok);
   EXPECT_EQ(failed[0].log.samples(), 2000);  // t = 0 .. 19.99 s
+}
+
+// A plant with thruster dynamics (first-order lags, one with a rate limit, a propeller) runs its
+// controller per lane on the batched plant, which integrates the thruster states; it follows the
+// scalar loop to PID-P's rounding (1e-12 of the size), and the lags do change the run.
+TEST(BatchClosedLoop, ThrusterDynamicsRunPerLaneAndFollowTheScalarLoop) {
+  ClosedLoopScenario sc = BookTaskScenario();
+  sc.duration_s = 100.0;
+  Vehicle v = BenchmarkVehicle();
+  v.thruster_models.assign(6, ThrusterModel{});
+  for (int j = 0; j < 6; ++j) {
+    ThrusterModel& m = v.thruster_models[static_cast<std::size_t>(j)];
+    m.kind = j == 2 ? ThrusterModel::Kind::Propeller : ThrusterModel::Kind::FirstOrder;
+    m.time_constant_s = 0.4;
+    if (j == 1) m.rate_limit_N_s = 15.0;
+    if (j == 2) {
+      m.thrust_coefficient_N_s2 = 0.002;
+      m.reference_thrust_N = 20.0;
+    }
+  }
+  const Model lagging = MakeModel(v);
+  const Model nominal = MakeModel(BenchmarkVehicle());
+  const Allocator allocator(nominal, AllocationMethod::PseudoInverse);
+  PidPController a(nominal, PidPGains::Tuned(nominal)), b(nominal, PidPGains::Tuned(nominal));
+  Environment current;
+  current.current_ned_m_s = Vec3(0.15, -0.1, 0.0);
+  const std::vector<BatchLaneResult> got =
+      RunBatchClosedLoop(sc, {{&lagging, &a, &allocator, current, Vec12::Zero()},
+                              {&nominal, &b, &allocator, current, Vec12::Zero()}});
+  ASSERT_TRUE(got[0].ok) << got[0].reason;
+  EXPECT_FALSE(got[0].vectorised);
+  EXPECT_TRUE(got[1].vectorised);
+  ClosedLoopScenario one = sc;
+  one.environment = current;
+  PidPController c(nominal, PidPGains::Tuned(nominal));
+  const ClosedLoopResult want = RunClosedLoop(lagging, c, allocator, one);
+  EXPECT_TRUE(test::Near(got[0].final_state, Vec12(want.states.col(want.samples() - 1)), 1e-12, 1e-12));
+  EXPECT_TRUE(MetricsNear(got[0].metrics, ComputeMetrics(want, sc.control_period_s), 1e-12));
+  EXPECT_GT(std::abs(got[0].metrics.position_iae - got[1].metrics.position_iae), 1e-3);
 }
 
 // A failing lane stops alone, with the time in its reason; the constrained allocator is not

@@ -139,6 +139,91 @@ TEST_P(BatchPlantIsa, ALaneDoesNotDependOnTheBatchSizeOrItsPosition) {
   EXPECT_EQ(moved[2], all[9]);
 }
 
+// Thruster models on some lanes (model/thruster.h): first-order lags with and without a rate limit,
+// propellers, static maps with a dead zone and reverse ratio, a tabulated curve; mixed with ideal
+// lanes. Each lane follows the scalar Plant, thruster states included, to the same 1e-12 as above;
+// an ideal lane gives the same bits whether or not its batch has thruster dynamics.
+Vehicle WithThrusters(int variant) {
+  Vehicle v = BenchmarkVehicle();
+  v.thruster_models.assign(6, ThrusterModel{});
+  for (int j = 0; j < 6; ++j) {
+    ThrusterModel& m = v.thruster_models[static_cast<std::size_t>(j)];
+    switch ((j + variant) % 5) {
+      case 0:
+        m.kind = ThrusterModel::Kind::FirstOrder;
+        m.time_constant_s = 0.15 + 0.05 * variant;
+        break;
+      case 1:
+        m.kind = ThrusterModel::Kind::FirstOrder;
+        m.time_constant_s = 0.3;
+        m.rate_limit_N_s = 20.0;
+        break;
+      case 2:
+        m.kind = ThrusterModel::Kind::Propeller;
+        m.time_constant_s = 0.2;
+        m.thrust_coefficient_N_s2 = 0.002;
+        m.reference_thrust_N = 20.0;
+        break;
+      case 3:
+        m.dead_zone_V = 3.0;
+        m.reverse_ratio = 0.7;
+        break;
+      default:
+        m.curve_V = {-100.0, -10.0, 0.0, 10.0, 100.0};
+        m.curve_N = {-35.0, -4.0, 0.0, 5.0, 45.0};
+        break;
+    }
+  }
+  return v;
+}
+
+TEST_P(BatchPlantIsa, ThrusterDynamicsFollowTheScalarPlantOver300s) {
+  std::vector<LaneSetup> lanes = Lanes(9, 3);
+  for (int b = 1; b < 9; b += 2) lanes[static_cast<std::size_t>(b)].model = MakeModel(WithThrusters(b));
+  BatchPlant p = MakeBatch(lanes);
+  std::vector<Plant> plants;
+  plants.reserve(lanes.size());  // a Plant is not moved once made (it points into itself)
+  std::vector<OdeState> xs;
+  for (const LaneSetup& l : lanes) {
+    plants.emplace_back(l.model, l.env);
+    xs.push_back(plants.back().InitialState(l.x0));
+  }
+  // One integrator per lane: odeint's steppers size their scratch for the first state they see.
+  std::vector<Rk4Integrator<>> rk4(lanes.size());
+  for (int k = 0; k < kSegments; ++k) {
+    for (std::size_t b = 0; b < lanes.size(); ++b) {
+      p.HoldCommands(static_cast<int>(b), lanes[b].commands[static_cast<std::size_t>(k)]);
+      plants[b].HoldCommands(lanes[b].commands[static_cast<std::size_t>(k)]);
+      rk4[b].Steps(plants[b], xs[b], k * kStepsPerSegment * kH, kH, kStepsPerSegment);
+    }
+    p.Step(k * kStepsPerSegment * kH, kH, kStepsPerSegment);
+  }
+  for (std::size_t b = 0; b < lanes.size(); ++b) {
+    ASSERT_FALSE(p.failed(static_cast<int>(b))) << p.failure(static_cast<int>(b));
+    const Vec12 ref = Eigen::Map<const Vec12>(xs[b].data());
+    const double scale = std::max(1.0, ref.cwiseAbs().maxCoeff());
+    EXPECT_LE((p.State(static_cast<int>(b)) - ref).cwiseAbs().maxCoeff() / scale, 1e-12) << "lane " << b;
+    if (b % 2 == 1) {
+      // The thruster states, in Plant's order (one per thruster with a state).
+      const VecX s = p.ThrusterStates(static_cast<int>(b));
+      int e = 12;
+      for (int j = 0; j < 6; ++j) {
+        if (!lanes[b].model.vehicle.thruster_models[static_cast<std::size_t>(j)].HasState()) continue;
+        const double want = xs[b][static_cast<std::size_t>(e++)];
+        EXPECT_NEAR(s(j), want, 1e-12 * std::max(1.0, std::abs(want))) << "lane " << b << ", thruster " << j;
+      }
+      EXPECT_EQ(e, static_cast<int>(xs[b].size()));
+    }
+  }
+  // The lags matter: a lane with thrusters differs from the same vehicle without them.
+  LaneSetup plain = lanes[1];
+  plain.model = MakeModel(BenchmarkVehicle());
+  EXPECT_GT((RunBatch({plain})[0] - p.State(1)).norm(), 1e-3);
+  // Ideal lanes are the same bits in a batch with thruster dynamics as without.
+  EXPECT_EQ(RunBatch({lanes[0]})[0], p.State(0));
+  EXPECT_EQ(RunBatch({lanes[2], lanes[4]})[1], p.State(4));
+}
+
 INSTANTIATE_TEST_SUITE_P(Isa, BatchPlantIsa, ::testing::Values("avx512f", "avx2", "sse2"));
 
 TEST(BatchPlant, ALaneThatFailsStopsAloneWithItsTime) {
@@ -173,8 +258,11 @@ TEST(BatchPlant, OptionsThatDoNotBatchAreRefusedByName) {
   dyn.thruster_models.assign(6, ThrusterModel{});
   dyn.thruster_models[0].kind = ThrusterModel::Kind::FirstOrder;
   dyn.thruster_models[0].time_constant_s = 0.2;
-  EXPECT_EQ(UnbatchableOption(MakeModel(dyn), Environment{}), "thruster dynamics");
+  EXPECT_EQ(UnbatchableOption(MakeModel(dyn), Environment{}), "");  // thruster dynamics batch
   EXPECT_EQ(UnbatchableOption(book, Environment{}), "");
+  // A lane with thruster dynamics cannot join a batch built without them.
+  BatchPlant ideal({book, book}, {Environment{}, Environment{}});
+  EXPECT_THROW(ideal.Replace(1, MakeModel(dyn), Environment{}), InputError);
   EXPECT_THROW(BatchPlant({}, {}), InputError);
   EXPECT_THROW(BatchPlant({book}, {}), InputError);
   BatchPlant p({book}, {Environment{}});

@@ -27,9 +27,11 @@ namespace batch_detail {
 struct PlantAccess;  // the batched closed loop's kernels reach the packed storage (batch_closed_loop.cc)
 }
 
-/// Why a vehicle and environment cannot go on a batched lane ("" when they can): thruster dynamics
-/// or faults' plant states, a tether, a time- or depth-varying current, a disturbance that is not
-/// constant in the body frame. Such runs stay on the scalar Plant.
+/// Why a vehicle and environment cannot go on a batched lane ("" when they can): more than 16
+/// thrusters with thruster models, a tether, a time- or depth-varying current, a disturbance that is
+/// not constant in the body frame. Such runs stay on the scalar Plant. Thruster models (static maps,
+/// first-order lags, propellers: model/thruster.h) batch: their states are integrated with the
+/// rigid body's, as Plant does. (Thruster faults are the scenario's, sim/batch_closed_loop.h.)
 std::string UnbatchableOption(const Model& model, const Environment& environment);
 
 class BatchPlant {
@@ -43,8 +45,13 @@ class BatchPlant {
   int size() const { return lanes_; }
   int thrusters() const { return thrusters_; }
 
-  /// Lane b's rigid-body state x = [eta; nu] (12) [m, rad, m/s, rad/s].
+  /// Lane b's rigid-body state x = [eta; nu] (12) [m, rad, m/s, rad/s]; its thrusters' states (if
+  /// it has thruster dynamics) start where Plant::InitialState starts them, at the steady thrust of
+  /// 0 V.
   void SetState(int lane, const Vec12& x);
+  /// Lane b's thruster states (n; first-order: thrust [N], propeller: shaft speed [rad/s], static
+  /// or ideal: 0), as Plant orders its extension states.
+  VecX ThrusterStates(int lane) const;
   Vec12 State(int lane) const;
   /// Lane b's commands u [V] (n), saturated to the vehicle's limits as Plant::HoldCommands does, held
   /// until the next call: the wrench T F_T sat(u) plus the lane's disturbance is fixed until then.
@@ -56,7 +63,9 @@ class BatchPlant {
   /// deliverable).
   void HoldWrench(int lane, const Vec6& thrust_wrench);
   /// A new vehicle and environment on lane b (a new episode's draw): the same checks as the
-  /// constructor, the lane's failure cleared, its commands zero; its state is left as it was.
+  /// constructor, the lane's failure cleared, its commands zero, its thrusters at rest; its
+  /// rigid-body state is left as it was. A vehicle with thruster dynamics needs a batch constructed
+  /// with one (InputError otherwise).
   void Replace(int lane, Model model, const Environment& environment);
   /// Lane b restarts from x: its failure is cleared and it runs again.
   void Restart(int lane, const Vec12& x);
@@ -94,11 +103,16 @@ class BatchPlant {
     std::vector<double> fail_time;         ///< padded: when it stopped
     std::vector<unsigned char> fail_kind;  ///< padded: 1 non-finite, 2 Euler singular
     double margin_cos = 0.0;
+    // Thruster dynamics (batch_kernel.h's ThrusterView), allocated only when some lane has them.
+    bool dynamic = false;
+    std::vector<double> th_state, th_dyn, th_kind, th_steady, th_tc, th_rate, th_c, th_b, th_matrix, th_dist;
   };
 
  private:
   friend struct batch_detail::PlantAccess;
   void Pack(int lane);
+  void ResetThrusters(int lane);
+  void EnableThrusters();
 
   int lanes_ = 0, thrusters_ = 0;
   int isa_ = 0;  ///< the instruction set, chosen at construction (batch_plant.cc's Isa)

@@ -186,7 +186,7 @@ struct SuiteRunOptions {
   int threads = 1;  ///< worker threads (>= 1); the scorecard does not depend on it
   /// Families' samples run in batches of up to 16 on the SIMD lanes (sim/batch_closed_loop.h;
   /// docs/batch.md); off, one at a time on the scalar loop. Samples whose draw does not batch (noise,
-  /// the navigation filter, thruster dynamics or faults, a tether) run on the scalar loop either way.
+  /// the navigation filter, thruster faults, a tether) run on the scalar loop either way.
   /// Batched and scalar runs agree to the batched loop's agreement, not bit for bit.
   bool batch = true;
   bool baseline = true;  ///< also run the tuned PID-P on each scenario (one run), for the report
