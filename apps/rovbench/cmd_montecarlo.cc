@@ -24,6 +24,7 @@
 #include "rovbench/control/factory.h"
 #include "rovbench/io/uncertainty_yaml.h"
 #include "rovbench/report/montecarlo_report.h"
+#include "rovbench/sim/batch_plant.h"
 #include "rovbench/study/montecarlo.h"
 
 namespace rovbench::cli {
@@ -191,6 +192,19 @@ int Run(const MonteCarloFlags& f) {
         title, r.parameters.size(), r.controllers.size(), f.threads, r.wall_time_s,
         static_cast<double>(f.samples) / std::max(r.wall_time_s, 1e-9));
     fmt::print("{}", FormatSummary(s, SummaryFormat::Text));
+    if (o.batch != kBatchOff) {
+      // Say where the samples ran: a draw that does not batch falls back to the scalar loop.
+      long lanes = 0;
+      const SampleResult* scalar = nullptr;
+      for (const SampleResult& sample : r.samples) {
+        lanes += sample.on_lanes ? 1 : 0;
+        if (!sample.not_batched.empty() && scalar == nullptr) scalar = &sample;
+      }
+      fmt::print("{} of {} samples ran on the SIMD lanes ({})", lanes, r.samples.size(),
+                 BatchPlant::InstructionSet());
+      if (scalar != nullptr) fmt::print("; the others on the scalar loop: {}", scalar->not_batched);
+      fmt::print("\n");
+    }
     for (const ControllerSummary& c : s.controllers) {
       if (c.failed == 0) continue;
       // The first failure's reason, so that a user sees what went wrong without opening the CSV.

@@ -170,13 +170,15 @@ void RunBatch(const Study& st, long first, long last, Workspace* ws, SampleResul
   const auto count = static_cast<std::size_t>(last - first);
   std::vector<Prepared> prepared(count);
   std::vector<char> ready(count, 0), batchable(count, 0);
-  const bool scenario_batches = UnbatchableScenario(o.scenario).empty();
   for (std::size_t s = 0; s < count; ++s) {
     ready[s] = Prepare(st, first + static_cast<long>(s), &out[s], &prepared[s]) ? 1 : 0;
     if (ready[s]) {
       const Prepared& p = prepared[s];
-      batchable[s] = scenario_batches && UnbatchableScenario(p.d.scenario).empty() &&
-                     UnbatchableOption(*p.plant, p.d.scenario.environment).empty();
+      std::string why = UnbatchableScenario(p.d.scenario);
+      if (why.empty()) why = UnbatchableOption(*p.plant, p.d.scenario.environment);
+      batchable[s] = why.empty();
+      out[s].on_lanes = batchable[s] != 0;
+      out[s].not_batched = why;
     }
   }
   for (std::size_t c = 0; c < o.controllers.size(); ++c) {

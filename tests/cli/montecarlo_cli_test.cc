@@ -2,11 +2,11 @@
 // the same files for any thread count, and no files left behind by a failure.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <algorithm>
-#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -143,6 +143,10 @@ TEST(MonteCarloCli, TheFilesDoNotDependOnTheThreadCount) {
   }
   // --batch off: the scalar loop, whose last digits differ (docs/batch.md) but whose sample rows and
   // statuses are the same.
+  // Without --quiet the run says where the samples ran.
+  const CmdResult loud = RunCli("montecarlo --samples 3 --duration 2 --out " + dir.Path("loud"));
+  ASSERT_EQ(loud.status, 0) << loud.output;
+  EXPECT_TRUE(Contains(loud.output, "3 of 3 samples ran on the SIMD lanes (")) << loud.output;
   const CmdResult off = RunCli(args + "--batch off --out " + dir.Path("off"));
   ASSERT_EQ(off.status, 0) << off.output;
   const std::vector<std::string> a = Lines(dir.Path("one") + "/samples.csv"),

@@ -9,9 +9,9 @@
 #include <cstring>
 #include <numbers>
 #include <set>
+#include <thread>
 #include <utility>
 #include <vector>
-#include <thread>
 
 #include "rovbench/common/errors.h"
 #include "test_util.h"
@@ -162,14 +162,24 @@ TEST(MonteCarlo, BatchedAgreesWithTheScalarLoop) {
     const MetricSummary &x = sb.controllers[0].metrics[static_cast<std::size_t>(m)],
                         &y = ss.controllers[0].metrics[static_cast<std::size_t>(m)];
     EXPECT_EQ(x.count, y.count);
-    if (std::isfinite(y.median)) EXPECT_NEAR(x.median, y.median, 1e-12 * std::max(1.0, std::abs(y.median)));
+    if (std::isfinite(y.median)) {
+      EXPECT_NEAR(x.median, y.median, 1e-12 * std::max(1.0, std::abs(y.median)));
+    }
   }
-  // Samples that do not batch (here: measurement noise) run on the scalar loop: the same bits.
+  for (const SampleResult& x : batched.samples) EXPECT_TRUE(x.on_lanes && x.not_batched.empty());
+  for (const SampleResult& x : scalar.samples) EXPECT_FALSE(x.on_lanes);
+  // Samples that do not batch (here: measurement noise) run on the scalar loop, and say why: the
+  // same bits.
   o.scenario.noise_std.head<6>().setConstant(1e-3);
   o.samples = 4;
   const MonteCarloResult noisy_off = RunMonteCarlo(o);
   o.batch = kBatchAuto;
-  EXPECT_TRUE(SameResults(noisy_off, RunMonteCarlo(o)));
+  const MonteCarloResult noisy = RunMonteCarlo(o);
+  EXPECT_TRUE(SameResults(noisy_off, noisy));
+  for (const SampleResult& x : noisy.samples) {
+    EXPECT_FALSE(x.on_lanes);
+    EXPECT_EQ(x.not_batched, "measurement noise");
+  }
 }
 
 TEST(MonteCarlo, RangesReproduceTheFullRun) {

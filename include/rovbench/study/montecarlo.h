@@ -111,6 +111,10 @@ struct SampleResult {
   std::uint64_t seed = 0;                   ///< SampleSeed(options.seed, index)
   std::vector<double> parameters;           ///< the drawn values, in MonteCarloResult::parameters order
   std::vector<ControllerOutcome> outcomes;  ///< one per controller, in options order
+  /// How it ran (not part of the results): on the SIMD lanes of a batch, or, with batching on, why
+  /// it ran on the scalar loop instead ("" when batching is off or it ran on the lanes).
+  bool on_lanes = false;
+  std::string not_batched;
 };
 
 struct MonteCarloResult {
