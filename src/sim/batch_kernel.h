@@ -217,6 +217,26 @@ inline void Rhs(const View& d, std::size_t o, const P (&x)[12], const P (&tau)[6
   for (int i = 0; i < 6; ++i) xd[6 + i] = nd[i];
 }
 
+// Rare: the lanes of the pack at offset o that stop at time t (running, not good) are recorded, and
+// keep their last good state: kind 1 for a non-finite state, 2 for the Euler singularity.
+template <class P, class M>
+inline void StopLanes(const View& d, std::size_t o, const M& good, const M& finite, double t, M* running) {
+  constexpr std::size_t W = P::size;
+  if (!xsimd::any(*running && !good)) return;
+  alignas(64) double was[W], now[W], fin[W];
+  xsimd::select(*running, P(1.0), P(0.0)).store_aligned(was);
+  xsimd::select(good, P(1.0), P(0.0)).store_aligned(now);
+  xsimd::select(finite, P(1.0), P(0.0)).store_aligned(fin);
+  for (std::size_t l = 0; l < W; ++l) {
+    if (was[l] != 0.0 && now[l] == 0.0) {
+      d.ok[o + l] = 0.0;
+      d.fail_time[o + l] = t;
+      d.fail_kind[o + l] = fin[l] != 0.0 ? 2 : 1;
+    }
+  }
+  *running = good;
+}
+
 // The wrench of the thrusters' states on the lanes with thruster dynamics (the held wrench on the
 // others) and the states' rates: Plant::operator()'s general path, thruster by thruster.
 template <class P>
@@ -251,7 +271,6 @@ inline void ThrusterRhs(const View& d, std::size_t o, const P* s, P (&tau)[6], P
 template <class P, class M>
 inline void Rk4PackThrusters(const View& dv, std::size_t o, P (&x)[12], M& running, double t0, double h,
                              int steps) {
-  constexpr std::size_t W = P::size;
   const View* d = &dv;
   const ThrusterView& t = *d->thrusters;
   const int n = t.n;
@@ -283,20 +302,7 @@ inline void Rk4PackThrusters(const View& dv, std::size_t o, P (&x)[12], M& runni
     for (int i = 1; i < 12; ++i) finite = finite && xsimd::isfinite(y[i]);
     for (int j = 0; j < n; ++j) finite = finite && xsimd::isfinite(z[j]);
     const auto good = running && finite && (xsimd::abs(xsimd::cos(y[4])) >= margin);
-    if (xsimd::any(running && !good)) {
-      alignas(64) double was[W], now[W], fin[W];
-      xsimd::select(running, P(1.0), P(0.0)).store_aligned(was);
-      xsimd::select(good, P(1.0), P(0.0)).store_aligned(now);
-      xsimd::select(finite, P(1.0), P(0.0)).store_aligned(fin);
-      for (std::size_t l = 0; l < W; ++l) {
-        if (was[l] != 0.0 && now[l] == 0.0) {
-          d->ok[o + l] = 0.0;
-          d->fail_time[o + l] = t0 + static_cast<double>(k + 1) * h;
-          d->fail_kind[o + l] = fin[l] != 0.0 ? 2 : 1;
-        }
-      }
-      running = good;
-    }
+    StopLanes<P>(*d, o, good, finite, t0 + static_cast<double>(k + 1) * h, &running);
     for (int i = 0; i < 12; ++i) x[i] = xsimd::select(running, y[i], x[i]);
     for (int j = 0; j < n; ++j) s[j] = xsimd::select(running, z[j], s[j]);
   }
@@ -306,7 +312,6 @@ inline void Rk4PackThrusters(const View& dv, std::size_t o, P (&x)[12], M& runni
 // `steps` RK4 steps of the pack at offset o from t0, for the lanes in `running` (updated as lanes stop).
 template <class P, class M>
 inline void Rk4Pack(const View& dv, std::size_t o, P (&x)[12], M& running, double t0, double h, int steps) {
-  constexpr std::size_t W = P::size;
   const View* d = &dv;
   const P h2(0.5 * h), h6(h / 6.0), h3(h / 3.0), hh(h), margin(d->margin_cos);
   if (d->thrusters != nullptr) {
@@ -330,21 +335,7 @@ inline void Rk4Pack(const View& dv, std::size_t o, P (&x)[12], M& running, doubl
     auto finite = xsimd::isfinite(y[0]);
     for (int i = 1; i < 12; ++i) finite = finite && xsimd::isfinite(y[i]);
     const auto good = running && finite && (xsimd::abs(xsimd::cos(y[4])) >= margin);
-    if (xsimd::any(running && !good)) {
-      // Rare: record the lanes that stop here; they keep their last good state.
-      alignas(64) double was[W], now[W], fin[W];
-      xsimd::select(running, P(1.0), P(0.0)).store_aligned(was);
-      xsimd::select(good, P(1.0), P(0.0)).store_aligned(now);
-      xsimd::select(finite, P(1.0), P(0.0)).store_aligned(fin);
-      for (std::size_t l = 0; l < W; ++l) {
-        if (was[l] != 0.0 && now[l] == 0.0) {
-          d->ok[o + l] = 0.0;
-          d->fail_time[o + l] = t0 + static_cast<double>(k + 1) * h;
-          d->fail_kind[o + l] = fin[l] != 0.0 ? 2 : 1;
-        }
-      }
-      running = good;
-    }
+    StopLanes<P>(*d, o, good, finite, t0 + static_cast<double>(k + 1) * h, &running);
     for (int i = 0; i < 12; ++i) x[i] = xsimd::select(running, y[i], x[i]);
   }
 }

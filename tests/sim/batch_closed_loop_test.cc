@@ -18,7 +18,7 @@
 #include "rovbench/model/vehicle.h"
 #include "rovbench/sim/batch_plant.h"
 #include "rovbench/sim/control_scenario.h"
-#include "sim/random_vehicle.h"
+#include "sim/batch_test_util.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -148,19 +148,7 @@ Scalar RunScalar(const ClosedLoopScenario& base, const LaneSetup& s, const std::
   return ::testing::AssertionSuccess();
 }
 
-class BatchClosedLoopIsa : public ::testing::TestWithParam<std::string> {
- protected:
-  void SetUp() override {
-    setenv("ROVBENCH_SIMD", GetParam().c_str(), 1);
-    try {
-      BatchPlant::InstructionSet();
-    } catch (const InputError&) {
-      unsetenv("ROVBENCH_SIMD");
-      GTEST_SKIP() << "this CPU has no " << GetParam();
-    }
-  }
-  void TearDown() override { unsetenv("ROVBENCH_SIMD"); }
-};
+class BatchClosedLoopIsa : public test::BatchIsaTest {};
 
 // Every law, on the book's 300 s task against random vehicles designed on the nominal one: each lane
 // agrees with RunClosedLoop. The yardstick is the loop's own sensitivity: the scalar loop run again

@@ -12,7 +12,7 @@
 #include "rovbench/model/vehicle.h"
 #include "rovbench/sim/integrator.h"
 #include "rovbench/sim/plant.h"
-#include "sim/random_vehicle.h"
+#include "sim/batch_test_util.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -90,21 +90,7 @@ Vec12 RunScalar(const LaneSetup& l) {
   return Eigen::Map<const Vec12>(x.data());
 }
 
-// Every instruction set this CPU has, each run by naming it in ROVBENCH_SIMD.
-class BatchPlantIsa : public ::testing::TestWithParam<std::string> {
- protected:
-  void SetUp() override {
-    // The plant's own detection decides (it also asks whether the OS saves the wider registers).
-    setenv("ROVBENCH_SIMD", GetParam().c_str(), 1);
-    try {
-      BatchPlant::InstructionSet();
-    } catch (const InputError&) {
-      unsetenv("ROVBENCH_SIMD");
-      GTEST_SKIP() << "this CPU has no " << GetParam();
-    }
-  }
-  void TearDown() override { unsetenv("ROVBENCH_SIMD"); }
-};
+class BatchPlantIsa : public test::BatchIsaTest {};
 
 TEST_P(BatchPlantIsa, EveryLaneFollowsTheScalarPlantOver300s) {
   ASSERT_EQ(BatchPlant::InstructionSet(), GetParam());

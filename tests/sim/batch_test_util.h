@@ -1,10 +1,17 @@
-// A random vehicle for the batched plant's and closed loop's agreement tests.
+// What the batched plant's and closed loop's tests share: a random vehicle, and a fixture that runs
+// a test once per instruction set the CPU has.
 #pragma once
 
-#include <cmath>
-#include <random>
+#include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdlib>
+#include <random>
+#include <string>
+
+#include "rovbench/common/errors.h"
 #include "rovbench/model/vehicle.h"
+#include "rovbench/sim/batch_plant.h"
 
 namespace rovbench::test {
 
@@ -29,5 +36,21 @@ inline Vehicle RandomVehicle(std::mt19937_64& rng) {
   }
   return v;
 }
+
+// Every instruction set this CPU has, each run by naming it in ROVBENCH_SIMD; the plant's own
+// detection decides what the CPU has (it also asks whether the OS saves the wider registers).
+class BatchIsaTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    setenv("ROVBENCH_SIMD", GetParam().c_str(), 1);
+    try {
+      BatchPlant::InstructionSet();
+    } catch (const InputError&) {
+      unsetenv("ROVBENCH_SIMD");
+      GTEST_SKIP() << "this CPU has no " << GetParam();
+    }
+  }
+  void TearDown() override { unsetenv("ROVBENCH_SIMD"); }
+};
 
 }  // namespace rovbench::test
