@@ -8,7 +8,9 @@ function(rovbench_test name)
   target_compile_definitions(${name} PRIVATE
     ROVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ROVBENCH_CLI="$<TARGET_FILE:rovbench>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # A hung test (a blocking socket read, a child that never answers) fails after 15 minutes instead of
+  # holding CI to its limit; the longest case takes well under a minute.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
 rovbench_test(test_common

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <random>
@@ -13,6 +14,7 @@
 
 #include "rovbench/analysis/state_space.h"
 #include "rovbench/common/errors.h"
+#include "rovbench/common/random.h"
 #include "rovbench/model/types.h"
 
 namespace rovbench::test {
@@ -37,13 +39,30 @@ template <typename A, typename B>
   return ::testing::AssertionSuccess();
 }
 
-/// Seeded generator so every test run draws the same states.
+/// The running test's generator, seeded from its full name (FNV-1a of "Suite.Name", parameters
+/// included), so that a test draws the same values whatever ran before it in the process (a filter,
+/// a shuffle, another test's draws). std::mt19937_64's algorithm is fixed by the standard; the
+/// mappings below are the project's own (common/random.h), not <random>'s distributions, whose
+/// algorithms differ between standard libraries.
 inline std::mt19937_64& Rng() {
-  static std::mt19937_64 rng(20201234);
+  thread_local std::string owner = "?";
+  thread_local std::mt19937_64 rng;
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : std::string();
+  if (name != owner) {
+    owner = name;
+    std::uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bits
+    for (const unsigned char c : name) h = (h ^ c) * 1099511628211ull;
+    rng.seed(h);
+  }
   return rng;
 }
 
-inline double Uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(Rng()); }
+/// Uniform in (lo, hi): one generator output through OpenUnitInterval.
+inline double Uniform(double lo, double hi) { return lo + (hi - lo) * OpenUnitInterval(Rng()()); }
+
+/// A standard normal draw: one generator output through the normal quantile.
+inline double Normal() { return NormalQuantile(OpenUnitInterval(Rng()())); }
 
 /// A random state with |position| <= 10 m, |phi|, |theta| <= 1.2 rad, any psi, |nu| <= 2.
 inline Vec12 RandomState() {

@@ -1,5 +1,6 @@
 // rovbench analyze, run as a user runs it.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <sys/wait.h>
 
@@ -54,7 +55,7 @@ TEST(AnalyzeCli, BookSection41FiguresInJson) {
 }
 
 TEST(AnalyzeCli, ExactReducedModelAndPlots) {
-  const fs::path dir = fs::temp_directory_path() / "rovbench_analyze_plots";
+  const fs::path dir = fs::temp_directory_path() / ("rovbench_analyze_plots_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const CmdResult r = Analyze(
@@ -78,7 +79,8 @@ TEST(AnalyzeCli, ExactReducedModelAndPlots) {
 }
 
 TEST(AnalyzeCli, BookPlotsAndMarkdown) {
-  const fs::path dir = fs::temp_directory_path() / "rovbench_analyze_book_plots";
+  const fs::path dir =
+      fs::temp_directory_path() / ("rovbench_analyze_book_plots_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const CmdResult r = Analyze(

@@ -1,5 +1,6 @@
 // The rovbench command line, run as a user runs it: exit status, messages, files.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <sys/wait.h>
 
@@ -29,7 +30,8 @@ class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("rovbench_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("rovbench_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+            "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -1,6 +1,7 @@
 // `rovbench experiment` and `rovbench identify` run as a user runs them: a simulated tank test, the
 // identification of its record, and the vehicle patch that every --vehicle flag then accepts.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 #include <sys/wait.h>
@@ -53,7 +54,8 @@ class Identify : public ::testing::Test {
   void SetUp() override {
     dir_ =
         fs::temp_directory_path() /
-        ("rovbench_identify_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+        ("rovbench_identify_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+         "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -24,9 +24,8 @@ constexpr AllocationMethod kMethods[] = {AllocationMethod::PseudoInverse, Alloca
 
 // A random direction (normal components, normalised) scaled to a norm in [0, max_norm].
 Vec6 RandomWrench(double max_norm) {
-  std::normal_distribution<double> normal;
   Vec6 d;
-  for (int i = 0; i < 6; ++i) d(i) = normal(test::Rng());
+  for (int i = 0; i < 6; ++i) d(i) = test::Normal();
   return d.normalized() * test::Uniform(0.0, max_norm);
 }
 

@@ -4,6 +4,7 @@
 
 #include <fl/Headers.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -48,7 +49,7 @@ ClosedLoopResult RunLoop(Controller& c, const ClosedLoopScenario& sc) {
 // A fresh directory under the test temp dir for the files a test writes, removed when it goes out of scope.
 struct Scratch {
   explicit Scratch(const std::string& name)
-      : dir(fs::path(::testing::TempDir()) / ("rovbench_fuzzy_" + name)) {
+      : dir(fs::path(::testing::TempDir()) / ("rovbench_fuzzy_" + name + "_" + std::to_string(::getpid()))) {
     fs::remove_all(dir);
     fs::create_directories(dir);
   }

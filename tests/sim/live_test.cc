@@ -158,6 +158,13 @@ TEST_F(LiveTest, TheSticksFlyTheSetPointAlongItsHeading) {
                "non-finite"));
 }
 
+class ZeroController : public Controller {
+ public:
+  std::string name() const override { return "zero"; }
+  void Reset() override {}
+  Vec6 Update(double, double, const Vec12&, const Reference&) override { return Vec6::Zero(); }
+};
+
 class NanController : public Controller {
  public:
   std::string name() const override { return "nan"; }
@@ -181,7 +188,15 @@ TEST_F(LiveTest, ANonFiniteWrenchStopsTheRunWhereItWasAndResetStartsAgain) {
   EXPECT_GE(sim.time(), t);
   EXPECT_TRUE(sim.state().allFinite());
   EXPECT_TRUE(sim.command().allFinite());
-  EXPECT_TRUE(Near(x, x, 0.0));
+  // "Where it was": the state the run holds is the one a zero-wrench run (what NanController asks for
+  // up to 0.5 s) reaches at the same time, bit for bit, and it moved on from the state at 0.5 s
+  // only by the samples it completed.
+  LiveSimulation zero(model_, std::make_unique<ZeroController>(), {});
+  zero.Advance(t);
+  EXPECT_TRUE(Near(zero.state(), x, 0.0));
+  zero.Advance(sim.time() - t);
+  EXPECT_EQ(zero.time(), sim.time());
+  EXPECT_TRUE(Near(sim.state(), zero.state(), 0.0));
   sim.Reset();
   EXPECT_EQ(sim.time(), 0.0);
   EXPECT_TRUE(sim.state().isZero(0.0));

@@ -157,7 +157,9 @@ TEST(LoadViewerRun, ReadsTheActualThrustAndTheTetherNodes) {
   EXPECT_EQ(plain.tether.size(), 0);
   const nlohmann::json jp = nlohmann::json::parse(ViewerRunJson(plain, v));
   EXPECT_FALSE(jp.contains("tether"));
-  EXPECT_NEAR(jp["thrust"][2][3].get<double>(), v.thruster_gain * plain.commands(2, 3), 1e-6);
+  // The JSON's numbers carry 7 significant digits (the bound used above), not an absolute 1e-6.
+  const double want_thrust = v.thruster_gain * plain.commands(2, 3);
+  EXPECT_NEAR(jp["thrust"][2][3].get<double>(), want_thrust, 5e-7 * std::abs(want_thrust) + 1e-300);
 }
 
 TEST(LoadViewerRun, NamesTheColumnOfAnIncompleteTetherOrThrust) {
