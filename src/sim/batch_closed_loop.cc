@@ -6,6 +6,7 @@
 #include <limits>
 #include <typeinfo>
 
+#include "batch_failure.h"
 #include "batch_kernel.h"
 #include "controller_step.h"
 #include "rovbench/common/errors.h"
@@ -55,18 +56,10 @@ struct Grid {
 };
 
 std::string FailureReason(unsigned char kind, double t, const std::string& controller) {
-  switch (kind) {
-    case 2:
-      return fmt::format("Euler kinematics singular at t = {:.6g} s: |theta| reached pi/2 within the margin",
-                         t);
-    case 3:
-      return fmt::format(
-          "controller '{}' returned a non-finite wrench at t = {:.6g} s; it was not sent to the "
-          "thrusters",
-          controller, t);
-    default:
-      return fmt::format("the state became non-finite at t = {:.6g} s", t);
-  }
+  if (kind != 3) return sim_detail::LaneFailureText(kind, t);
+  return fmt::format(
+      "controller '{}' returned a non-finite wrench at t = {:.6g} s; it was not sent to the thrusters",
+      controller, t);
 }
 
 int LawOf(const Controller& c) {
@@ -379,9 +372,7 @@ void RunPerLane(const ClosedLoopScenario& sc, const Grid& g, const std::vector<B
       const auto u = static_cast<std::size_t>(b);
       if (!alive[u]) continue;
       if (plant.failed(b)) {
-        const std::string& f = plant.failure(b);
-        // The plant's message names the lane; a result must not depend on where it ran.
-        result_of(b).reason = f.substr(0, f.rfind(" (lane "));
+        result_of(b).reason = plant.failure(b);
         alive[u] = 0;
         continue;
       }
@@ -422,8 +413,7 @@ void RunPerLane(const ClosedLoopScenario& sc, const Grid& g, const std::vector<B
     if (!alive[u]) continue;
     r.final_state = plant.State(b);
     if (plant.failed(b)) {
-      const std::string& f = plant.failure(b);
-      r.reason = f.substr(0, f.rfind(" (lane "));
+      r.reason = plant.failure(b);
       continue;
     }
     r.ok = true;

@@ -7,6 +7,7 @@
 #include <limits>
 #include <utility>
 
+#include "batch_failure.h"
 #include "batch_kernel.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/model/thruster.h"
@@ -328,11 +329,7 @@ void BatchPlant::Step(double t0, double h, int steps) {
   for (int b = 0; b < lanes_; ++b) {
     const auto at = static_cast<std::size_t>(b);
     if (d_.ok[at] == 0.0 && failure_[at].empty()) {
-      failure_[at] =
-          d_.fail_kind[at] == 2
-              ? fmt::format("Euler kinematics singular at t = {:.6g} s: |theta| reached pi/2 (lane {})",
-                            d_.fail_time[at], b)
-              : fmt::format("non-finite state at t = {:.6g} s (lane {})", d_.fail_time[at], b);
+      failure_[at] = sim_detail::LaneFailureText(d_.fail_kind[at], d_.fail_time[at]);
     }
   }
 }
@@ -348,3 +345,15 @@ int BatchPlant::LaneWidth() {
 }
 
 }  // namespace rovbench
+
+namespace rovbench::sim_detail {
+
+std::string LaneFailureText(unsigned char kind, double t) {
+  if (kind == 2) {
+    return fmt::format("Euler kinematics singular at t = {:.6g} s: theta came within {:g} rad of +-90 deg", t,
+                       kEulerMarginRad);
+  }
+  return fmt::format("the state became non-finite at t = {:.6g} s", t);
+}
+
+}  // namespace rovbench::sim_detail

@@ -78,7 +78,8 @@ class BatchPlant {
   void Step(double t0, double h, int steps = 1);
 
   bool failed(int lane) const { return !failure_[static_cast<std::size_t>(lane)].empty(); }
-  /// "" or the reason with the time, as the scalar plant's RunError would say it.
+  /// "" or the reason with the time, as the scalar plant's RunError would say it, and without the lane's
+  /// index (a lane's result does not depend on where it ran).
   const std::string& failure(int lane) const { return failure_[static_cast<std::size_t>(lane)]; }
 
   /// The instruction set lanes run on: "avx512f", "avx2" or "sse2", the best the CPU has, or a
