@@ -2,8 +2,9 @@
 JOBS ?= 2
 BUILD := build/release
 BENCH_ARGS ?=
+FUZZ_SECONDS ?= 60
 
-.PHONY: all deps build demo test bench bench-dask asan format clean
+.PHONY: all deps build demo test bench bench-dask asan tsan fuzz format clean
 
 all: build
 
@@ -27,10 +28,27 @@ bench: build
 bench-dask: build
 	PYTHONPATH=$(BUILD)/python /usr/bin/python3 benchmarks/dask_throughput.py $(BENCH_ARGS)
 
+# The unit tests and a replay of every fuzz target's corpus under AddressSanitizer and
+# UndefinedBehaviorSanitizer (clang; docs/reliability.md). ROVBENCH_TEST_SHORT shortens the long cases.
 asan: deps
 	cmake --preset asan
 	cmake --build build/asan -j $(JOBS)
 	ctest --preset asan -j $(JOBS)
+
+# The threaded code's tests (Monte Carlo, the suite, the server, exec controllers on threads, the
+# batched simulator) under ThreadSanitizer; each test carries its executable's name as its label.
+TSAN_TESTS := test_study test_suite test_web test_bridge test_learn
+tsan: deps
+	cmake --preset tsan
+	cmake --build build/tsan -j $(JOBS) --target $(TSAN_TESTS)
+	ctest --preset tsan -j $(JOBS) -L '^($(subst $(space),|,$(TSAN_TESTS)))$$'
+space := $(subst ,, )
+
+# Every fuzz target for FUZZ_SECONDS seconds each: executions, coverage and findings per target.
+fuzz: deps
+	cmake --preset asan
+	cmake --build build/asan -j $(JOBS) --target fuzz_targets
+	FUZZ_PARALLEL=$(JOBS) bash scripts/fuzz.sh build/asan $(FUZZ_SECONDS)
 
 format:
 	clang-format -i $$(git ls-files '*.h' '*.cc')

@@ -17,7 +17,9 @@ PACKAGES=(
   libslicot-dev liblapack-dev libblas-dev gfortran   # SLICOT: transmission zeros, minimal realisation
   libplplot-dev plplot-driver-cairo   # PNG plots
   libgtest-dev libgmock-dev           # unit tests
+  zlib1g-dev           # the plot tests decode the PNGs they check
   libbenchmark-dev     # make bench
+  clang libclang-rt-14-dev   # make asan / make fuzz: libFuzzer and clang's sanitizer runtimes
   libdlib-dev          # box-constrained QP of the thrust allocation and the MPC
   libfuzzylite-dev     # fuzzy-logic controllers (.fll rule bases)
   libalglib-dev        # QP solver of the model predictive controllers (minqp)

@@ -10,7 +10,8 @@ function(rovbench_test name)
     ROVBENCH_CLI="$<TARGET_FILE:rovbench>")
   # A hung test (a blocking socket read, a child that never answers) fails after 15 minutes instead of
   # holding CI to its limit; the longest case takes well under a minute.
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  # Labelled with the executable, so that a build of some of them (make tsan) runs just those.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${name})
 endfunction()
 
 rovbench_test(test_common
@@ -37,6 +38,8 @@ rovbench_test(test_sim
   sim/tethered_plant_test.cc
   sim/batch_plant_test.cc
   sim/batch_closed_loop_test.cc
+  sim/closed_loop_test.cc
+  sim/metrics_test.cc
 )
 rovbench_test(test_navigation
   navigation/sensors_test.cc
@@ -71,13 +74,16 @@ rovbench_test(test_io
   io/uncertainty_yaml_test.cc
   io/drag_table_test.cc
   io/identification_patch_test.cc
+  io/numeric_fields_test.cc
 )
-target_link_libraries(test_io PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO)  # writes book-style MAT files directly
+target_link_libraries(test_io PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO yaml-cpp)  # writes book-style MAT files directly
 rovbench_test(test_report
   report/comparison_report_test.cc
   report/suite_report_test.cc
+  report/plot_png_test.cc
 )
-target_link_libraries(test_report PRIVATE nlohmann_json::nlohmann_json)
+find_package(ZLIB REQUIRED)  # plot_png_test inflates the PNGs' image data to count colours
+target_link_libraries(test_report PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB)
 rovbench_test(test_identification
   identification/experiments_test.cc
   identification/free_decay_test.cc
@@ -114,7 +120,7 @@ target_link_libraries(test_web PRIVATE Boost::headers Threads::Threads nlohmann_
 rovbench_test(test_cli cli/cli_test.cc cli/analyze_test.cc cli/identify_test.cc cli/web_cli_test.cc cli/montecarlo_cli_test.cc
   cli/suite_cli_test.cc)
 # --python runs the Python package of the build tree: the CLI tests of it need the module built.
-if(ROVBENCH_BUILD_PYTHON AND NOT ROVBENCH_SANITIZE)
+if(TARGET rovbench_python)
   add_dependencies(test_cli rovbench_python)
   target_compile_definitions(test_cli PRIVATE ROVBENCH_TEST_PYTHON=1)
 endif()
@@ -133,7 +139,7 @@ if(ROVBENCH_BUILD_WEB)
 endif()
 
 # The Python module's tests (pytest), with Debian's interpreter.
-if(ROVBENCH_BUILD_PYTHON AND NOT ROVBENCH_SANITIZE)
+if(TARGET rovbench_python)
   add_test(NAME python_tests
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
   set_tests_properties(python_tests PROPERTIES TIMEOUT 300
@@ -142,7 +148,7 @@ endif()
 
 # cmake --install into a temporary prefix, then examples/cpp built and run against it (and the
 # installed CLI and Python package).
-if(ROVBENCH_BUILD_PYTHON AND ROVBENCH_BUILD_WEB AND NOT ROVBENCH_SANITIZE)
+if(TARGET rovbench_python AND ROVBENCH_BUILD_WEB)
   add_test(NAME install_tree
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
             /usr/bin/python3)
@@ -168,3 +174,7 @@ add_test(NAME batch_kernels_portable
 
 # No layer includes a layer above it (docs/architecture.md).
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})
+
+if(ROVBENCH_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <random>
@@ -95,6 +96,13 @@ inline MatX RandomMatrix(Eigen::Index rows, Eigen::Index cols) {
     for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = Uniform(-1.0, 1.0);
   }
   return m;
+}
+
+/// True under the sanitizer presets (ROVBENCH_TEST_SHORT=1, docs/reliability.md): the few long cases
+/// then run a shorter horizon or fewer samples, checking the same property.
+inline bool ShortRun() {
+  const char* s = std::getenv("ROVBENCH_TEST_SHORT");
+  return s != nullptr && *s != '\0' && std::string(s) != "0";
 }
 
 /// The message of the InputError `f` throws, or "(no InputError)".

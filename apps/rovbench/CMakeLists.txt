@@ -16,6 +16,7 @@ add_executable(rovbench
   cmd_montecarlo.cc
   cmd_suite.cc
   external_flags.cc
+  interrupt.cc
 )
 # build/<preset>/rovbench, where the README, make demo and the tests look for it.
 set_target_properties(rovbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

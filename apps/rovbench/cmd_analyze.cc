@@ -174,13 +174,7 @@ int Run(const AnalyzeFlags& f) {
   if (f.out.empty()) {
     fmt::print("{}", report);
   } else {
-    WriteFileAtomically(f.out, [&](const std::string& tmp) {
-      std::FILE* file = std::fopen(tmp.c_str(), "wb");
-      if (file == nullptr || std::fwrite(report.data(), 1, report.size(), file) != report.size() ||
-          std::fclose(file) != 0) {
-        throw InputError(fmt::format("{}: cannot write", f.out));
-      }
-    });
+    WriteTextAtomically(f.out, report);  // IoError with the system's reason when the write is refused
   }
   if (!f.mat_out.empty()) WriteStateSpaceMat(pred.ss, f.mat_out);
   return 0;

@@ -95,11 +95,7 @@ int Run(const CompareFlags& f) {
 
   const std::string text = FormatComparison(table, format);
   if (!f.out.empty()) {
-    WriteFileAtomically(f.out, [&](const std::string& tmp) {
-      std::ofstream os(tmp, std::ios::binary);
-      os << text;
-      if (!os.flush()) throw RunError(fmt::format("{}: could not write", f.out));
-    });
+    WriteTextAtomically(f.out, text);  // IoError with the system's reason when the write is refused
   }
   if (!f.plot.empty()) {
     if (plotted.empty()) throw RunError("--plot: every controller failed, nothing to plot");

@@ -525,22 +525,20 @@ int RunIdentify(const std::string& kind, const IdentifyFlags& f) {
   if (!f.plot.empty()) {
     o.plot.title =
         fmt::format("{}: identify {} from {}", vehicle.name, kind, fs::path(f.data).filename().string());
-    PlotIdentificationFit(o.plot, f.plot);
   }
-  if (!f.out.empty()) {
-    try {
-      WriteFileAtomically(f.out, [&](const std::string& tmp) {
-        std::ofstream os(tmp, std::ios::binary);
-        os << patch_text;
-        if (!os.flush()) throw InputError(fmt::format("{}: could not write", f.out));
-      });
-    } catch (...) {
-      if (!f.plot.empty()) {
-        std::error_code ec;
-        fs::remove(f.plot, ec);
-      }
-      throw;
-    }
+  // The patch is complete in its temporary before the plot is rendered, and renamed after it: a
+  // failure of either leaves neither (only a failing final rename could leave the plot alone), and
+  // an earlier plot or patch of the same names is never deleted.
+  auto plot = [&] {
+    if (!f.plot.empty()) PlotIdentificationFit(o.plot, f.plot);
+  };
+  if (f.out.empty()) {
+    plot();
+  } else {
+    WriteFileAtomically(f.out, [&](const std::string& tmp) {
+      WriteTextToTemporary(tmp, f.out, patch_text);
+      plot();
+    });
   }
   if (!f.quiet) {
     PrintTable(kind, f, fmt::format("{} ({})", vehicle.name, vehicle_source), o);

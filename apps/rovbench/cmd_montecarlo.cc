@@ -20,6 +20,7 @@
 #include "closed_loop_setup.h"
 #include "commands.h"
 #include "external_flags.h"
+#include "interrupt.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/control/factory.h"
 #include "rovbench/io/uncertainty_yaml.h"
@@ -39,7 +40,8 @@ struct MonteCarloFlags {
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string seed = "1";  // text: CLI11 would wrap "-1" around to 2^64 - 1
   std::string batch = "auto";
-  bool quiet = false;
+  bool quiet = false, resume = false;
+  const CLI::App* cmd = nullptr;  // for the journal's key
 };
 
 // --batch auto|off|B.
@@ -104,6 +106,7 @@ class ProgressBar {
 };
 
 int Run(const MonteCarloFlags& f) {
+  if (f.resume && f.out.empty()) throw InputError("--resume: needs --out (the journal is kept there)");
   const std::uint64_t seed = ParseSeed(f.seed);
   const long batch = ParseBatch(f.batch);
   if (f.samples < 1) throw InputError(fmt::format("--samples: must be >= 1, got {}", f.samples));
@@ -161,10 +164,44 @@ int Run(const MonteCarloFlags& f) {
   // Every check (the uncertainty against the vehicle, the controllers' gains) before minutes of runs.
   ValidateMonteCarloOptions(o);
 
+  // SIGINT and SIGTERM stop the study cleanly; with --out, the samples done so far are in the
+  // journal, which --resume continues (docs/montecarlo.md#interrupting-and-resuming).
+  const StopOnSignals signals;
+  o.stop = signals.flag();
+  std::unique_ptr<OutputJournal> journal;
+  long kept = 0;  // samples in the journal
+  if (!f.out.empty()) {
+    journal = std::make_unique<OutputJournal>(
+        f.out, "montecarlo.journal",
+        KeyFromFlags(f.cmd, {"--threads", "--quiet", "--resume"},
+                     {"--vehicle", "--scenario", "--uncertainty", "--plugin", "--python"}),
+        f.resume);
+    for (const std::string& record : journal->records()) {
+      for (SampleResult& s : DecodeSamples(record, journal->path())) o.completed.push_back(std::move(s));
+    }
+    kept = static_cast<long>(o.completed.size());
+    o.checkpoint = [&](const std::vector<const SampleResult*>& samples) {
+      journal->Append(EncodeSamples(samples));
+      kept += static_cast<long>(samples.size());
+    };
+  }
+
   ProgressBar bar(!f.quiet && ::isatty(STDERR_FILENO) == 1);
   MonteCarloResult r;
   try {
     r = RunMonteCarlo(o, [&](long done, long total) { bar.Update(done, total); });
+  } catch (const Cancelled&) {
+    bar.Abandon();
+    if (journal && journal->open()) {
+      fmt::print(stderr,
+                 "rovbench: interrupted by {}: {} of {} samples done, kept in {}; the same command with "
+                 "--resume continues\n",
+                 signals.name(), kept, f.samples, journal->path());
+    } else {
+      fmt::print(stderr, "rovbench: interrupted by {} before any sample completed: nothing written\n",
+                 signals.name());
+    }
+    return signals.exit_status();
   } catch (...) {
     bar.Abandon();
     throw;
@@ -184,7 +221,11 @@ int Run(const MonteCarloFlags& f) {
       f.uncertainty.empty() ? "the default, +-30 % uniform on every added-mass and damping coefficient"
                             : f.uncertainty,
       drawn.size(), fmt::join(drawn, ", "), f.design, seed, seed);
-  if (!f.out.empty()) WriteMonteCarloReport(r, f.out, title, description);
+  if (!f.out.empty()) {
+    // A failed write keeps the journal: --resume then writes the files without running again.
+    WriteMonteCarloReport(r, f.out, title, description);
+    journal->Remove();
+  }
   if (!f.quiet) {
     fmt::print(
         "{}\n{} parameters drawn per sample; {} controller(s); {} thread(s); {:.2f} s wall ({:.3g} "
@@ -251,6 +292,10 @@ Action AddMonteCarlo(CLI::App& app) {
       "nominal (default): controllers are designed on the nominal vehicle; drawn: on each drawn one");
   c->add_option("--out", f->out, "Directory for samples.csv, summary.csv, summary.md and boxplots.png");
   c->add_flag("--quiet", f->quiet, "Print nothing on success (and no progress bar)");
+  c->add_flag("--resume", f->resume,
+              "Continue the interrupted run of the same command whose journal is in --out "
+              "(docs/montecarlo.md#interrupting-and-resuming)");
+  f->cmd = c;
   return [f]() { return Run(*f); };
 }
 

@@ -13,6 +13,7 @@
 #include "cli_util.h"
 #include "commands.h"
 #include "external_flags.h"
+#include "interrupt.h"
 #include "rovbench/app/external.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/io/atomic_file.h"
@@ -31,8 +32,9 @@ struct SuiteFlags {
   ExternalFlags external;
   int threads = 1;
   std::string batch = "auto";
-  bool no_baseline = false, quiet = false;
+  bool no_baseline = false, quiet = false, resume = false;
   CLI::Option* controller_opt = nullptr;
+  const CLI::App* run_cmd = nullptr;  // for the journal's key
 };
 
 Suite Load(const SuiteFlags& f) {
@@ -85,8 +87,33 @@ int Run(const SuiteFlags& f) {
       if (done == total) fmt::print(stderr, "\n");
     };
   }
-  const SuiteResult r = RunSuite(suite, spec, IdentifyController(spec), o);
+  const ControllerIdentity identity = IdentifyController(spec);
+  // SIGINT and SIGTERM stop the suite cleanly; the runs done so far are in the journal, which
+  // --resume continues (docs/suite.md#interrupting-and-resuming).
+  const StopOnSignals signals;
+  o.stop = signals.flag();
+  JournalKey key = KeyFromFlags(f.run_cmd, {"--threads", "--quiet", "--resume"}, {"--plugin", "--python"});
+  // The suite's hash covers the suite file and every file it names.
+  key.emplace_back("suite", suite.content_hash);
+  key.emplace_back("controller", fmt::format("{} ({}, {}, {})", identity.label, identity.kind, identity.type,
+                                             identity.preset));
+  OutputJournal journal(f.out, "suite.journal", key, f.resume);
+  o.completed = journal.records();
+  o.checkpoint = [&](const std::string& record) { journal.Append(record); };
+  SuiteResult r;
+  try {
+    r = RunSuite(suite, spec, identity, o);
+  } catch (const Cancelled& e) {
+    if (o.progress) fmt::print(stderr, "\n");
+    fmt::print(stderr,
+               "rovbench: interrupted by {}: {}; the finished runs are kept in {}, and the same command with "
+               "--resume continues\n",
+               signals.name(), e.what(), journal.path());
+    return signals.exit_status();
+  }
+  // A failed write keeps the journal: --resume then writes the files without running again.
   WriteSuiteDirectory(f.out, suite, r);
+  journal.Remove();
   if (!f.quiet) {
     const Scorecard& c = r.scorecard;
     fmt::print("{} on {} v{}: score {:.1f}\n", c.controller.label, c.suite, c.suite_version, c.score);
@@ -144,6 +171,10 @@ Action AddSuite(CLI::App& app) {
                   "report.html, runs/");
   run->add_flag("--no-baseline", f->no_baseline, "Do not also run the tuned PID-P for the report's overlays");
   run->add_flag("--quiet", f->quiet, "Print nothing on success");
+  run->add_flag("--resume", f->resume,
+                "Continue the interrupted run of the same command whose journal is in --out "
+                "(docs/suite.md#interrupting-and-resuming)");
+  f->run_cmd = run;
   auto* cmp = s->add_subcommand("compare", "A leaderboard of `suite run` output directories");
   cmp->add_option("dirs", f->dirs, "Output directories of suite run")->required();
   cmp->add_option("--format", f->format, "text (default), markdown, csv, json");

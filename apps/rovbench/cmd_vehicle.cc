@@ -27,13 +27,7 @@ void WriteVehicle(const Vehicle& v, const std::string& out) {
     throw InputError(fmt::format("--out: '{}' must end in .yaml, .yml or .mat", out));
   }
   const std::string text = VehicleToYaml(v);
-  WriteFileAtomically(out, [&](const std::string& tmp) {
-    std::FILE* file = std::fopen(tmp.c_str(), "wb");
-    const bool written = file != nullptr && std::fwrite(text.data(), 1, text.size(), file) == text.size();
-    if ((file != nullptr && std::fclose(file) != 0) || !written) {
-      throw InputError(fmt::format("{}: cannot write", out));
-    }
-  });
+  WriteTextAtomically(out, text);  // IoError with the system's reason when the write is refused
 }
 
 }  // namespace

@@ -76,6 +76,7 @@
 #include "rovbench/sim/simulator.h"
 #include "rovbench/sim/solver.h"
 #include "rovbench/sim/tether.h"
+#include "rovbench/study/journal.h"
 #include "rovbench/study/montecarlo.h"
 #include "rovbench/study/uncertainty.h"
 #include "rovbench/suite/suite.h"

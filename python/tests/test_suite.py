@@ -65,6 +65,25 @@ def test_a_failing_python_controller_is_a_result_with_its_traceback():
         assert "t = 1" in s["failure"], s["failure"]
 
 
+def test_a_controller_that_raises_in_one_scenario_fails_only_that_one(repo):
+    """The exception fails the run where it was raised, with its traceback; the other runs complete."""
+    example = load_example(repo)
+
+    class RaisesOnAHeading(example.EarthPid):
+        def update(self, t, dt, state, reference):
+            if reference.eta[5] != 0:
+                raise ValueError("no heading control")
+            return super().update(t, dt, state, reference)
+
+    r = rb.suite_run(RaisesOnAHeading, scenarios=["depth_step", "heading_step"], baseline=False, threads=2)
+    depth, heading = r["scorecard"]["scenarios"]
+    assert depth["success"], depth["failure"]
+    assert depth["score"] > 0
+    assert not heading["success"]
+    assert "ValueError: no heading control" in heading["failure"], heading["failure"]
+    assert heading["metrics"]["position_iae"] is None
+
+
 def test_bad_arguments_are_value_errors():
     with pytest.raises(ValueError, match="nope"):
         rb.suite_run("pid-p", scenarios=["nope"])

@@ -13,6 +13,7 @@
 #include <string_view>
 #include <system_error>
 
+#include "exec_protocol.h"
 #include "process.h"
 #include "rovbench/common/errors.h"
 
@@ -48,11 +49,6 @@ json Vector(const Eigen::MatrixBase<Derived>& v) {
   json out = json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(v(i));
   return out;
-}
-
-std::string Excerpt(const std::string& line) {
-  constexpr std::size_t kMax = 200;
-  return line.size() <= kMax ? line : line.substr(0, kMax) + "...";
 }
 
 // Characters after which the first word of a command cannot be found without a shell.
@@ -232,33 +228,10 @@ void ExecController::Handshake(const ControllerRunInfo& info) {
       Fail(0.0, fmt::format("start: its reply is a line longer than {} bytes", ChildProcess::kMaxLine),
            false);
   }
-  json ready;
   try {
-    ready = json::parse(line);
-  } catch (const json::exception& e) {
-    Fail(0.0, fmt::format("start: the reply is not JSON ({}): {}", e.what(), Excerpt(line)), false);
-  }
-  if (!ready.is_object())
-    Fail(0.0, fmt::format("start: the reply is not a JSON object: {}", Excerpt(line)), false);
-  const auto type = ready.find("type");
-  if (type != ready.end() && *type == "error") {
-    const auto m = ready.find("message");
-    Fail(0.0, fmt::format("start: it reported an error: {}",
-                          m != ready.end() && m->is_string() ? m->get<std::string>() : Excerpt(line)));
-  }
-  if (type == ready.end() || *type != "ready")
-    Fail(0.0, fmt::format("start: expected {{\"type\":\"ready\"}}, got: {}", Excerpt(line)), false);
-  if (const auto p = ready.find("protocol"); p != ready.end() && *p != kExecProtocolVersion) {
-    Fail(0.0, fmt::format("start: it speaks protocol {}, the harness {}", p->dump(), kExecProtocolVersion),
-         false);
-  }
-  if (const auto o = ready.find("output"); o != ready.end()) {
-    if (*o == "commands") {
-      output_ = ControllerOutput::Commands;
-    } else if (*o != "wrench") {
-      Fail(0.0, fmt::format("start: \"output\" must be \"wrench\" or \"commands\", got {}", o->dump()),
-           false);
-    }
+    output_ = bridge::ParseReady(line, kExecProtocolVersion);
+  } catch (const bridge::ProtocolFault& e) {
+    Fail(0.0, e.what(), e.reported());
   }
 }
 
@@ -318,52 +291,11 @@ VecX ExecController::Exchange(double t, double dt, const Vec12& x, const Referen
     if (line.find_first_not_of(" \t") != std::string::npos) break;
   }
   reply_us_.push_back(std::chrono::duration<float, std::micro>(Clock::now() - t0).count());
-  json reply;
   try {
-    reply = json::parse(line);
-  } catch (const json::out_of_range& e) {
-    Fail(t,
-         fmt::format("malformed reply: a number beyond the range of a double (non-finite) ({}): {}", e.what(),
-                     Excerpt(line)),
-         false);
-  } catch (const json::exception& e) {
-    Fail(t, fmt::format("malformed reply: not JSON ({}): {}", e.what(), Excerpt(line)), false);
+    return bridge::ParseStepReply(line, key, size);
+  } catch (const bridge::ProtocolFault& e) {
+    Fail(t, e.what(), e.reported());
   }
-  if (!reply.is_object())
-    Fail(t, fmt::format("malformed reply: not a JSON object: {}", Excerpt(line)), false);
-  if (const auto type = reply.find("type"); type != reply.end() && *type == "error") {
-    const auto m = reply.find("message");
-    Fail(t, fmt::format("it reported an error: {}",
-                        m != reply.end() && m->is_string() ? m->get<std::string>() : Excerpt(line)));
-  }
-  const char* other = std::string_view(key) == "wrench" ? "commands" : "wrench";
-  const auto it = reply.find(key);
-  if (it == reply.end()) {
-    if (reply.contains(other)) {
-      Fail(t,
-           fmt::format("protocol error: the reply has \"{}\" but the ready message declared output \"{}\"{}",
-                       other, key, std::string_view(key) == "wrench" ? " (the default)" : ""),
-           false);
-    }
-    Fail(t, fmt::format("malformed reply: no \"{}\": {}", key, Excerpt(line)), false);
-  }
-  if (!it->is_array())
-    Fail(t, fmt::format("malformed reply: \"{}\" is not an array: {}", key, Excerpt(line)), false);
-  if (static_cast<int>(it->size()) != size) {
-    Fail(t, fmt::format("malformed reply: \"{}\" has {} entries, expected {}", key, it->size(), size), false);
-  }
-  VecX out(size);
-  for (int i = 0; i < size; ++i) {
-    const json& v = (*it)[static_cast<std::size_t>(i)];
-    if (!v.is_number()) {
-      Fail(t, fmt::format("malformed reply: \"{}\"[{}] is not a number: {}", key, i, Excerpt(v.dump())),
-           false);
-    }
-    out(i) = v.get<double>();
-    if (!std::isfinite(out(i)))
-      Fail(t, fmt::format("malformed reply: \"{}\"[{}] is non-finite ({})", key, i, out(i)), false);
-  }
-  return out;
 }
 
 Vec6 ExecController::Update(double t, double dt, const Vec12& x, const Reference& ref) {

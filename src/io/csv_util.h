@@ -17,6 +17,11 @@
 
 namespace rovbench::csvutil {
 
+/// The longest line and the most columns a CSV reader accepts (docs/reliability.md): a result file
+/// has some 30 columns of 25 bytes at most.
+inline constexpr std::size_t kMaxLineBytes = std::size_t{1} << 16;
+inline constexpr std::size_t kMaxColumns = 1024;
+
 inline std::string_view Trim(std::string_view s) {
   while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
   while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
@@ -35,15 +40,17 @@ inline std::vector<std::string_view> SplitCells(std::string_view line) {
   return cells;
 }
 
-/// Writes `buf` to `tmp` (the temporary of an atomic write of `path`); InputError naming `path`.
+/// Writes `buf` to `tmp` (the temporary of an atomic write of `path`). The file was named correctly
+/// (WriteFileAtomically checked it), so a refusal is the system's: IoError "PATH: cannot write:
+/// REASON" naming `path` (errors.h), exit status 1.
 inline void WriteBytes(const std::string& tmp, const std::string& path, const fmt::memory_buffer& buf) {
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+  if (f == nullptr) ThrowIoError("cannot write", path, errno);
   int err = 0;
   if (std::fwrite(buf.data(), 1, buf.size(), f) != buf.size()) err = errno;
   // fclose flushes, so it can be the first to report a full disk.
   if (std::fclose(f) != 0 && err == 0) err = errno;
-  if (err != 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+  if (err != 0) ThrowIoError("cannot write", path, err);
 }
 
 /// Reads a text file line by line, counting lines and dropping a Windows '\r', for messages that
@@ -53,10 +60,21 @@ class LineReader {
   explicit LineReader(const std::string& path) : path_(path), in_(path, std::ios::binary) {
     if (!in_) throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
   }
-  /// The next line into line(); false at the end of the file.
+  /// The next line into line(); false at the end of the file. A line longer than kMaxLineBytes is an
+  /// InputError naming it: no file the project writes comes near, and reading one whole would let a
+  /// binary file given by mistake take the memory.
   bool Next() {
-    if (!std::getline(in_, line_)) return false;
+    in_.getline(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+    const auto n = static_cast<std::size_t>(in_.gcount());
+    if (in_.bad()) return false;
+    if (in_.fail()) {
+      if (in_.eof() && n == 0) return false;
+      ++line_no_;
+      throw Error(fmt::format("a line longer than {} bytes (is this a CSV file?)", kMaxLineBytes));
+    }
     ++line_no_;
+    // gcount counts the '\n' getline took but did not store; the last line may have none.
+    line_.assign(buf_.data(), in_.eof() ? n : n - 1);
     if (!line_.empty() && line_.back() == '\r') line_.pop_back();  // files edited on Windows
     return true;
   }
@@ -72,6 +90,7 @@ class LineReader {
  private:
   std::string path_;
   std::ifstream in_;
+  std::vector<char> buf_ = std::vector<char>(kMaxLineBytes + 1);
   std::string line_;
   int line_no_ = 0;
 };

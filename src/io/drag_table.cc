@@ -26,6 +26,10 @@ DragTable ReadDragTable(const std::string& path) {
   bool header = false;
   while (std::getline(in, line)) {
     ++line_no;
+    // A table is a few dozen short rows; a long line is a file given by mistake.
+    if (line.size() > csvutil::kMaxLineBytes)
+      throw InputError(
+          fmt::format("{}:{}: a line longer than {} bytes", path, line_no, csvutil::kMaxLineBytes));
     const std::string_view text = csvutil::Trim(line);
     if (text.empty() || text[0] == '#') continue;
     const std::vector<std::string_view> c = csvutil::SplitCells(text);

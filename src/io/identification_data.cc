@@ -91,6 +91,8 @@ IdentificationData ReadIdentificationCsv(const std::string& path, const Identifi
   // Copies: `line` is reused for the rows.
   std::vector<std::string> header;
   for (const std::string_view cell : SplitCells(line)) header.emplace_back(cell);
+  if (header.size() > csvutil::kMaxColumns)
+    throw error(fmt::format("{} columns; a record has at most {}", header.size(), csvutil::kMaxColumns));
   const auto n_cols = static_cast<int>(header.size());
   if (header[0] != "t_s") {
     throw error(fmt::format("missing column t_s: the header must start with it, found '{}'", header[0]));

@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "mat_util.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/io/atomic_file.h"
 
@@ -362,7 +363,7 @@ class MatReader {
   // Mat_VarRead scans the file for the name; variables are cached so each is read once.
   matvar_t* Get(const char* name) {
     auto it = cache_.find(name);
-    if (it == cache_.end()) it = cache_.emplace(name, VarPtr(Mat_VarRead(mat_, name))).first;
+    if (it == cache_.end()) it = cache_.emplace(name, VarPtr(matutil::ReadVariable(mat_, name, path_))).first;
     return it->second.get();
   }
 

@@ -18,6 +18,7 @@
 #include <matio.h>
 
 #include "csv_util.h"
+#include "mat_util.h"
 #include "rovbench/common/errors.h"
 #include "rovbench/io/atomic_file.h"
 #include "rovbench/model/types.h"
@@ -89,7 +90,7 @@ void WriteMatVariable(mat_t* mat, const char* name, MatX& data, const std::strin
 
 // One real double matrix from a MAT file, as matio reads it (column-major, like Eigen's MatX).
 MatX ReadMatVariable(mat_t* mat, const char* name, const std::string& path) {
-  matvar_t* var = Mat_VarRead(mat, name);
+  matvar_t* var = matutil::ReadVariable(mat, name, path);
   if (var == nullptr) throw InputError(fmt::format("{}: no variable '{}'", path, name));
   const bool ok =
       var->class_type == MAT_C_DOUBLE && var->isComplex == 0 && var->rank == 2 && var->data != nullptr;
@@ -235,6 +236,8 @@ SimulationResult ReadResultCsv(const std::string& path, ResultColumns* extra) {
     throw error("empty file, expected a header line");
   }
   const std::vector<std::string_view> header = SplitCells(line);
+  if (header.size() > csvutil::kMaxColumns)
+    throw error(fmt::format("{} columns; a result file has at most {}", header.size(), csvutil::kMaxColumns));
   const int n_header = static_cast<int>(header.size());
   for (int c = 0; c <= kNumStates; ++c) {
     if (c >= n_header || header[c] != ColumnName(c)) {

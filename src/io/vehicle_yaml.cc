@@ -271,10 +271,13 @@ Vehicle ApplyVehiclePatch(const Vehicle& base, const VehiclePatch& patch, const 
   Vehicle v = base;
   if (!patch.name.empty()) v.name = patch.name;
   for (int m = 0; m < static_cast<int>(kPatchMatrices.size()); ++m) {
-    for (const auto& [dof, value] : EntryMap(patch, m)) {
+    for (const auto& entry : EntryMap(patch, m)) {
+      // Not a structured binding: the lambda below uses the index, and clang before 16 cannot capture
+      // one (make asan builds with Debian's clang 14).
+      const int dof = entry.first;
       if (dof < 0 || dof > 5)
         throw InputError(fmt::format("{}: patch: DOF index {} is not 0..5", source, dof));
-      SetEntry(&v, m, dof, value, [&](const std::string& why) {
+      SetEntry(&v, m, dof, entry.second, [&](const std::string& why) {
         throw InputError(fmt::format("{}: patch.{}.{}: {}", source, kPatchMatrices[m], kDofs[dof], why));
       });
     }

@@ -8,8 +8,10 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include "rovbench/common/errors.h"
 
@@ -21,10 +23,66 @@ std::string Where(const std::string& source, const YAML::Node& n) {
   if (m.line < 0) return source;
   return fmt::format("{}:{}", source, m.line + 1);
 }
+// Limits checked before yaml-cpp sees the text (docs/reliability.md). yaml-cpp parses by recursive
+// descent, so a document nested a few thousand levels deep overflows the stack; no file of the
+// project nests deeper than 8 levels. A file of the project is kilobytes; the size limit keeps a
+// mistaken path (a log, a binary) from being read whole.
+constexpr std::size_t kMaxYamlBytes = std::size_t{16} << 20;
+constexpr int kMaxYamlDepth = 64;
+// Node visits of one document, aliases counted each time they are met: a chain of aliases
+// ("billion laughs") would otherwise make the walk below exponential.
+constexpr std::size_t kMaxYamlNodes = 1'000'000;
+
+// A bound on the nesting depth: block levels by indentation (a stack of increasing indents, plus the
+// "- " and "? " that open a level on the same line) and flow levels by brackets, counted outside
+// comments. Quotes are not tracked, so brackets inside a quoted string count: only a string with more
+// than 64 unbalanced brackets would be refused wrongly.
+void CheckNesting(const std::string& text, const std::string& source) {
+  std::vector<std::size_t> indents;
+  int flow = 0;
+  std::size_t line_no = 0;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t eol = std::min(text.find('\n', pos), text.size());
+    const std::string_view line(text.data() + pos, eol - pos);
+    pos = eol + 1;
+    ++line_no;
+    std::size_t i = line.find_first_not_of(' ');
+    if (i == std::string_view::npos || line[i] == '#' || line[i] == '\r') continue;
+    if (flow == 0) {
+      while (!indents.empty() && indents.back() > i) indents.pop_back();
+      if (indents.empty() || indents.back() < i) indents.push_back(i);
+    }
+    int dashes = 0;
+    while (i + 1 < line.size() && (line[i] == '-' || line[i] == '?') && line[i + 1] == ' ') {
+      ++dashes;
+      i = line.find_first_not_of(' ', i + 1);
+      if (i == std::string_view::npos) break;
+    }
+    int peak = flow;
+    for (std::size_t k = i; k < line.size(); ++k) {
+      const char c = line[k];
+      if (c == '#' && (k == 0 || line[k - 1] == ' ' || line[k - 1] == '\t')) break;
+      if (c == '[' || c == '{') peak = std::max(peak, ++flow);
+      if ((c == ']' || c == '}') && flow > 0) --flow;
+    }
+    if (static_cast<int>(indents.size()) + dashes + peak > kMaxYamlDepth) {
+      throw InputError(
+          fmt::format("{}:{}: nested deeper than {} levels (a YAML file of rovbench nests a few)", source,
+                      line_no, kMaxYamlDepth));
+    }
+  }
+}
+
 // yaml-cpp keeps both entries of a key given twice in a map and node[key] returns the first, so a
 // repeated key would silently lose its second value: walk the document once and refuse it, naming
 // both lines and the key path.
-void RejectDuplicateKeys(const YAML::Node& n, const std::string& source, const std::string& path) {
+void RejectDuplicateKeys(const YAML::Node& n, const std::string& source, const std::string& path,
+                         std::size_t* visits) {
+  if (++*visits > kMaxYamlNodes) {
+    throw InputError(fmt::format("{}: the document expands to more than {} nodes (through aliases?)", source,
+                                 kMaxYamlNodes));
+  }
   if (n.IsMap()) {
     std::vector<std::pair<std::string, YAML::Mark>> seen;
     for (const auto& kv : n) {
@@ -39,11 +97,11 @@ void RejectDuplicateKeys(const YAML::Node& n, const std::string& source, const s
         }
         seen.emplace_back(k, kv.first.Mark());
       }
-      RejectDuplicateKeys(kv.second, source, child);
+      RejectDuplicateKeys(kv.second, source, child, visits);
     }
   } else if (n.IsSequence()) {
     for (std::size_t i = 0; i < n.size(); ++i)
-      RejectDuplicateKeys(n[i], source, fmt::format("{}[{}]", path, i));
+      RejectDuplicateKeys(n[i], source, fmt::format("{}[{}]", path, i), visits);
   }
 }
 }  // namespace
@@ -75,7 +133,11 @@ void Ctx::RequireSequence() const {
 void Ctx::OnlyKeys(std::initializer_list<const char*> allowed) const {
   RequireMap();
   for (const auto& kv : node) {
-    const std::string k = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) {
+      throw InputError(fmt::format("{}: {}: a key must be a name, not a list or a map",
+                                   Where(source, kv.first), key.empty() ? "(top level)" : key));
+    }
+    const std::string k = kv.first.Scalar();
     if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; })) {
       std::string list;
       for (const char* a : allowed) {
@@ -158,9 +220,15 @@ Mat6 Ctx::Mat6OrDiagonal() const {
 }
 
 Ctx Parse(const std::string& text, const std::string& source) {
+  if (text.size() > kMaxYamlBytes) {
+    throw InputError(fmt::format("{}: {} bytes; a YAML file is read up to {} MiB (is it the right file?)",
+                                 source, text.size(), kMaxYamlBytes >> 20));
+  }
+  CheckNesting(text, source);
   try {
     YAML::Node root = YAML::Load(text);
-    RejectDuplicateKeys(root, source, "");
+    std::size_t visits = 0;
+    RejectDuplicateKeys(root, source, "", &visits);
     return Ctx{source, "", root};
   } catch (const YAML::Exception& e) {
     throw InputError(
@@ -169,8 +237,8 @@ Ctx Parse(const std::string& text, const std::string& source) {
 }
 
 Ctx ParseFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open file", path));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot open file: {}", path, std::strerror(errno)));
   std::stringstream ss;
   ss << in.rdbuf();
   Ctx c = Parse(ss.str(), path);

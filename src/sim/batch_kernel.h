@@ -398,9 +398,11 @@ void LoopKernel::operator()(Arch, const LoopView* lv, const SampleIn* s) const {
     P e[6];
     for (int i = 0; i < 6; ++i) e[i] = P(s->ref[i]) - eta[i];
     for (int i = 3; i < 6; ++i) e[i] = WrapPack(e[i]);
-    const auto [sf, cf] = xsimd::sincos(eta[3]);
-    const auto [sth, cth] = xsimd::sincos(eta[4]);
-    const auto [sp, cp] = xsimd::sincos(eta[5]);
+    // Named values rather than structured bindings: the lambdas below use them, and clang before 16
+    // cannot capture a structured binding (make asan builds with Debian's clang 14).
+    const auto phi = xsimd::sincos(eta[3]), theta = xsimd::sincos(eta[4]), psi = xsimd::sincos(eta[5]);
+    const P sf = phi.first, cf = phi.second, sth = theta.first, cth = theta.second, sp = psi.first,
+            cp = psi.second;
     // R (Eq. 1.15, erratum 2), row-major.
     const P r00 = cp * cth, r01 = -sp * cf + cp * sth * sf, r02 = sp * sf + cp * cf * sth;
     const P r10 = sp * cth, r11 = cp * cf + sf * sth * sp, r12 = -cp * sf + sth * sp * cf;

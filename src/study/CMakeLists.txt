@@ -1,5 +1,5 @@
 # Monte Carlo robustness studies on worker threads.
 add_rovbench_layer(study
-  SOURCES uncertainty.cc montecarlo.cc
+  SOURCES uncertainty.cc montecarlo.cc journal.cc
   PUBLIC rovbench::sim Threads::Threads
   PRIVATE fmt::fmt)

@@ -320,24 +320,59 @@ MonteCarloResult RunMonteCarlo(const MonteCarloOptions& o, long first, long last
   result.samples.resize(static_cast<std::size_t>(total));
   auto slot = [&](long i) { return &result.samples[static_cast<std::size_t>(i - first)]; };
 
+  // Samples of a checkpoint take their slots and are not run again. A sample's result depends only
+  // on the options and its index, so the study's result does not depend on which samples came
+  // from the checkpoint.
+  std::vector<char> have(static_cast<std::size_t>(total), 0);
+  for (const SampleResult& c : o.completed) {
+    if (c.index < first || c.index >= last || have[static_cast<std::size_t>(c.index - first)] != 0 ||
+        c.seed != SampleSeed(o.seed, static_cast<std::uint64_t>(c.index)) ||
+        c.outcomes.size() != o.controllers.size() || c.parameters.size() != st.parameters.size()) {
+      throw InputError(fmt::format(
+          "completed sample {}: not a sample of this study (its range, seed, controllers or parameters "
+          "differ, or it is given twice)",
+          c.index));
+    }
+    have[static_cast<std::size_t>(c.index - first)] = 1;
+    *slot(c.index) = c;
+  }
+  const long already = static_cast<long>(o.completed.size());
+  auto stopped = [&] { return o.stop != nullptr && o.stop->load(); };
+
   const long chunk = BatchSize(o, total);
-  // Samples [i, min(i + chunk, last)): one at a time on the scalar loop, or as one batch.
+  // The samples of [i, min(i + chunk, last)) still to run: one at a time on the scalar loop, or
+  // each consecutive run of them as one batch. Returns them, for the checkpoint.
   auto run_chunk = [&](long i, Workspace* ws) {
     const long end = std::min(last, i + chunk);
-    if (o.batch == kBatchOff) {
-      for (long j = i; j < end; ++j) RunSample(st, j, ws, slot(j));
-    } else {
-      RunBatch(st, i, end, ws, slot(i));
+    std::vector<const SampleResult*> ran;
+    for (long a = i; a < end;) {
+      if (have[static_cast<std::size_t>(a - first)] != 0) {
+        ++a;
+        continue;
+      }
+      long b = a;
+      while (b < end && have[static_cast<std::size_t>(b - first)] == 0) ++b;
+      if (o.batch == kBatchOff) {
+        for (long j = a; j < b; ++j) RunSample(st, j, ws, slot(j));
+      } else {
+        RunBatch(st, a, b, ws, slot(a));
+      }
+      for (long j = a; j < b; ++j) ran.push_back(slot(j));
+      a = b;
     }
-    return end - i;
+    return ran;
   };
   const long chunks = (total + chunk - 1) / chunk;
   const int workers = static_cast<int>(std::min<long>(o.threads, std::max<long>(chunks, 1)));
+  long done = already;  // samples in their slots and handed to the checkpoint
   if (workers <= 1) {
     Workspace ws;
-    long done = 0;
-    for (long i = first; i < last; i += chunk) {
-      done += run_chunk(i, &ws);
+    for (long i = first; i < last && !stopped(); i += chunk) {
+      const std::vector<const SampleResult*> ran = run_chunk(i, &ws);
+      if (ran.empty()) continue;
+      if (stopped()) break;  // abandoned: it may have met the signal
+      if (o.checkpoint) o.checkpoint(ran);
+      done += static_cast<long>(ran.size());
       if (progress) progress(done, total);
     }
   } else {
@@ -347,19 +382,21 @@ MonteCarloResult RunMonteCarlo(const MonteCarloOptions& o, long first, long last
     std::atomic<bool> stop{false};
     std::mutex mutex;
     std::condition_variable changed;
-    long done = 0;
+    std::vector<std::vector<const SampleResult*>> finished;  // chunks not yet handed to the checkpoint
     int running = workers;
     std::exception_ptr error;
     auto work = [&]() {
       try {
         Workspace ws;
-        while (!stop.load(std::memory_order_relaxed)) {
+        while (!stop.load(std::memory_order_relaxed) && !stopped()) {
           const long i = next.fetch_add(chunk);
           if (i >= last) break;
-          const long ran = run_chunk(i, &ws);
+          std::vector<const SampleResult*> ran = run_chunk(i, &ws);
+          if (ran.empty()) continue;
+          if (stopped()) break;  // abandoned: it may have met the signal
           {
             const std::lock_guard<std::mutex> lock(mutex);
-            done += ran;
+            finished.push_back(std::move(ran));
           }
           changed.notify_one();
         }
@@ -377,20 +414,24 @@ MonteCarloResult RunMonteCarlo(const MonteCarloOptions& o, long first, long last
     std::vector<std::thread> pool;
     pool.reserve(static_cast<std::size_t>(workers));
     for (int w = 0; w < workers; ++w) pool.emplace_back(work);
-    // The calling thread reports progress, so the callback never runs concurrently (and a
-    // binding's callback runs on the thread that holds its interpreter).
-    long reported = 0;
+    // The calling thread runs the checkpoint and reports progress, so neither callback runs
+    // concurrently (and a binding's callback runs on the thread that holds its interpreter).
     try {
       std::unique_lock<std::mutex> lock(mutex);
-      while (running > 0 || reported < done) {
-        changed.wait(lock, [&] { return done > reported || running == 0; });
-        const long now = done;
-        if (now > reported && progress && !stop) {
-          lock.unlock();
-          progress(now, total);
-          lock.lock();
+      while (running > 0 || !finished.empty()) {
+        changed.wait(lock, [&] { return !finished.empty() || running == 0; });
+        std::vector<std::vector<const SampleResult*>> batch;
+        batch.swap(finished);
+        long now = done;
+        for (const auto& ran : batch) now += static_cast<long>(ran.size());
+        if (batch.empty() || stop) continue;
+        lock.unlock();
+        if (o.checkpoint) {
+          for (const auto& ran : batch) o.checkpoint(ran);
         }
-        reported = now;
+        if (progress) progress(now, total);
+        lock.lock();
+        done = now;
       }
     } catch (...) {
       stop = true;
@@ -400,12 +441,64 @@ MonteCarloResult RunMonteCarlo(const MonteCarloOptions& o, long first, long last
     for (std::thread& t : pool) t.join();
     if (error) std::rethrow_exception(error);
   }
+  if (done < total) {
+    // Only a stop leaves samples unrun (an error was rethrown above).
+    throw Cancelled(fmt::format("the study was stopped after {} of {} samples", done, total));
+  }
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return result;
 }
 
 MonteCarloResult RunMonteCarlo(const MonteCarloOptions& o, const MonteCarloProgress& progress) {
   return RunMonteCarlo(o, 0, o.samples, progress);
+}
+
+std::string EncodeSamples(const std::vector<const SampleResult*>& samples) {
+  RecordWriter w;
+  w.U64(samples.size());
+  for (const SampleResult* s : samples) {
+    w.I64(s->index);
+    w.U64(s->seed);
+    w.U64(s->parameters.size());
+    w.Doubles(s->parameters.data(), s->parameters.size());
+    w.U64(s->outcomes.size());
+    for (const ControllerOutcome& oc : s->outcomes) {
+      w.Bool(oc.ok);
+      w.Str(oc.reason);
+      w.Doubles(oc.metrics.data(), oc.metrics.size());
+    }
+    // How it ran is not a result, but the command's closing line reports it.
+    w.Bool(s->on_lanes);
+    w.Str(s->not_batched);
+  }
+  return w.bytes();
+}
+
+std::vector<SampleResult> DecodeSamples(const std::string& record, const std::string& source) {
+  RecordReader r(record, source);
+  const std::uint64_t n = r.U64();
+  if (n > record.size()) r.Fail();
+  std::vector<SampleResult> out(static_cast<std::size_t>(n));
+  for (SampleResult& s : out) {
+    s.index = static_cast<long>(r.I64());
+    s.seed = r.U64();
+    const std::uint64_t np = r.U64();
+    if (np > record.size()) r.Fail();
+    s.parameters.resize(static_cast<std::size_t>(np));
+    r.Doubles(s.parameters.data(), s.parameters.size());
+    const std::uint64_t nc = r.U64();
+    if (nc > record.size()) r.Fail();
+    s.outcomes.resize(static_cast<std::size_t>(nc));
+    for (ControllerOutcome& oc : s.outcomes) {
+      oc.ok = r.Bool();
+      oc.reason = r.Str();
+      r.Doubles(oc.metrics.data(), oc.metrics.size());
+    }
+    s.on_lanes = r.Bool();
+    s.not_batched = r.Str();
+  }
+  if (!r.AtEnd()) r.Fail();
+  return out;
 }
 
 MonteCarloResult ConcatenateResults(const std::vector<MonteCarloResult>& parts) {

@@ -258,6 +258,82 @@ void RunFamilyBatch(const Suite& suite, const Prepared& p, const ControllerSpec&
   }
 }
 
+// A checkpoint record (study/journal.h) of the tasks [first, last): which run each is, and its result
+// with its kept log, bit for bit.
+std::string EncodeRuns(const Suite& suite, const std::vector<Task>& tasks,
+                       const std::vector<TaskResult>& results, std::size_t first, std::size_t last) {
+  RecordWriter w;
+  w.U64(last - first);
+  for (std::size_t k = first; k < last; ++k) {
+    const Task& t = tasks[k];
+    const TaskResult& r = results[k];
+    w.Str(suite.scenarios[static_cast<std::size_t>(t.scenario)].name);
+    w.I64(t.sample);
+    w.Bool(t.baseline);
+    w.Bool(r.ok);
+    w.Str(r.reason);
+    w.Str(r.criterion);
+    w.Doubles(r.metrics.data(), r.metrics.size());
+    w.F64(r.wall_s);
+    const ClosedLoopResult& l = r.log;
+    w.Vector(l.t);
+    for (const MatX* m : {&l.states, &l.commands, &l.reference, &l.tau_demand, &l.tau_unmet, &l.thrust,
+                          &l.estimate, &l.extension})
+      w.Matrix(*m);
+    w.Vector(l.nees);
+    for (const std::vector<std::string>* v : {&l.extension_names, &l.events}) {
+      w.U64(v->size());
+      for (const std::string& x : *v) w.Str(x);
+    }
+    w.I64(l.saturated_samples);
+    w.F64(l.wall_time_s);
+  }
+  return w.bytes();
+}
+
+// Puts the runs of a checkpoint record into their slots; InputError for a run this suite does not
+// have (the key of the journal should have caught it) or a damaged record.
+void DecodeRuns(const std::string& record, const Suite& suite, const std::vector<Task>& tasks,
+                std::vector<TaskResult>* results, std::vector<char>* have) {
+  const std::string source = "suite checkpoint";
+  RecordReader r(record, source);
+  const std::uint64_t n = r.U64();
+  if (n > record.size()) r.Fail();
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const std::string name = r.Str();
+    const auto sample = static_cast<int>(r.I64());
+    const bool baseline = r.Bool();
+    std::size_t k = 0;
+    while (k < tasks.size() && !(suite.scenarios[static_cast<std::size_t>(tasks[k].scenario)].name == name &&
+                                 tasks[k].sample == sample && tasks[k].baseline == baseline))
+      ++k;
+    if (k == tasks.size())
+      throw InputError(fmt::format("{}: run {} sample {} is not a run of this suite", source, name, sample));
+    TaskResult& t = (*results)[k];
+    t.ok = r.Bool();
+    t.reason = r.Str();
+    t.criterion = r.Str();
+    r.Doubles(t.metrics.data(), t.metrics.size());
+    t.wall_s = r.F64();
+    ClosedLoopResult& l = t.log;
+    l.t = r.Vector();
+    for (MatX* m : {&l.states, &l.commands, &l.reference, &l.tau_demand, &l.tau_unmet, &l.thrust, &l.estimate,
+                    &l.extension})
+      *m = r.Matrix();
+    l.nees = r.Vector();
+    for (std::vector<std::string>* v : {&l.extension_names, &l.events}) {
+      const std::uint64_t m = r.U64();
+      if (m > record.size()) r.Fail();
+      v->clear();
+      for (std::uint64_t j = 0; j < m; ++j) v->push_back(r.Str());
+    }
+    l.saturated_samples = static_cast<long>(r.I64());
+    l.wall_time_s = r.F64();
+    (*have)[k] = 1;
+  }
+  if (!r.AtEnd()) r.Fail();
+}
+
 double MeanScore(const SuiteScenario& s, const SuiteMetricValues& m) {
   double sum = 0.0;
   for (const auto& [i, r] : s.reference) sum += MetricScore(m[static_cast<std::size_t>(i)], r);
@@ -466,19 +542,37 @@ SuiteResult RunSuite(const Suite& suite, const ControllerSpec& spec, const Contr
     i = j;
   }
 
+  // Runs of a checkpoint take their slots; an item (a batch of a family, or one run) is skipped
+  // when all its runs are there. The items are formed as in an uninterrupted run, so a batch runs
+  // on the same lanes as it would have.
+  std::vector<char> have(tasks.size(), 0);
+  for (const std::string& record : options.completed) DecodeRuns(record, suite, tasks, &results, &have);
+  std::vector<char> item_done(items.size(), 0);
+  long already = 0;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    item_done[i] =
+        std::all_of(have.begin() + static_cast<std::ptrdiff_t>(items[i].first),
+                    have.begin() + static_cast<std::ptrdiff_t>(items[i].last), [](char c) { return c; });
+    if (item_done[i]) already += static_cast<long>(items[i].last - items[i].first);
+  }
+  auto stopped = [&] { return options.stop != nullptr && options.stop->load(); };
+
   // Workers take items in order from a shared counter; each result has its own slot, so the outcome
   // does not depend on which thread ran what.
   std::atomic<std::size_t> next{0};
   std::atomic<bool> cancel{false};
   std::mutex mutex;
   std::condition_variable cv;
-  long done = 0;
+  std::vector<std::size_t> finished;  // items run and not yet handed to the checkpoint
   std::exception_ptr worker_error;
+  const int nthreads = std::max(1, std::min<int>(options.threads, static_cast<int>(items.size())));
+  int running = nthreads;
   auto work = [&] {
     for (;;) {
-      if (cancel.load()) return;
+      if (cancel.load() || stopped()) break;
       const std::size_t i = next.fetch_add(1);
-      if (i >= items.size()) return;
+      if (i >= items.size()) break;
+      if (item_done[i]) continue;
       const Item& item = items[i];
       try {
         if (item.last - item.first == 1) {
@@ -493,40 +587,58 @@ SuiteResult RunSuite(const Suite& suite, const ControllerSpec& spec, const Contr
         if (!worker_error) worker_error = std::current_exception();
         cancel = true;
       }
+      // A run that ends after a stop request is abandoned: the signal may have reached an --exec or
+      // --python controller's process too, which would make the run fail for no fault of its own.
+      if (stopped()) break;
       {
         std::lock_guard lock(mutex);
-        done += static_cast<long>(item.last - item.first);
+        finished.push_back(i);
       }
       cv.notify_one();
     }
+    {
+      std::lock_guard lock(mutex);
+      --running;
+    }
+    cv.notify_one();
   };
-  const int nthreads = std::min<int>(options.threads, static_cast<int>(items.size()));
   std::vector<std::thread> pool;
   for (int i = 0; i < nthreads; ++i) pool.emplace_back(work);
+  // The calling thread hands finished items to the checkpoint and reports progress, so neither
+  // callback runs concurrently.
   std::exception_ptr progress_error;
+  long done = already;
   {
-    long reported = 0;
     std::unique_lock lock(mutex);
-    while (reported < static_cast<long>(tasks.size()) && !cancel.load()) {
-      cv.wait(lock, [&] { return done > reported || cancel.load(); });
-      while (reported < done) {
-        ++reported;
-        if (options.progress && !progress_error) {
-          lock.unlock();
-          try {
-            options.progress(reported, static_cast<long>(tasks.size()));
-          } catch (...) {
-            progress_error = std::current_exception();
-            cancel = true;
-          }
-          lock.lock();
+    while (running > 0 || !finished.empty()) {
+      cv.wait(lock, [&] { return !finished.empty() || running == 0; });
+      std::vector<std::size_t> batch;
+      batch.swap(finished);
+      if (batch.empty() || cancel.load()) continue;
+      lock.unlock();
+      try {
+        for (std::size_t i : batch) {
+          if (options.checkpoint)
+            options.checkpoint(EncodeRuns(suite, tasks, results, items[i].first, items[i].last));
+          const long before = done;
+          done += static_cast<long>(items[i].last - items[i].first);
+          // One call per run, as before checkpoints existed.
+          for (long d = before + 1; d <= done && options.progress; ++d)
+            options.progress(d, static_cast<long>(tasks.size()));
         }
+      } catch (...) {
+        progress_error = std::current_exception();
+        cancel = true;
       }
+      lock.lock();
     }
   }
   for (std::thread& t : pool) t.join();
   if (progress_error) std::rethrow_exception(progress_error);
   if (worker_error) std::rethrow_exception(worker_error);
+  if (done < static_cast<long>(tasks.size())) {
+    throw Cancelled(fmt::format("the suite was stopped after {} of {} runs", done, tasks.size()));
+  }
 
   SuiteResult out;
   Scorecard& card = out.scorecard;

@@ -328,6 +328,55 @@ TEST_F(ExecControllerTest, NonFiniteAndNonNumberEntriesAreRejected) {
   EXPECT_TRUE(Contains(m, "no \"wrench\""));
 }
 
+// A controller that floods its stdout with one endless line (no newline ever) fails at its step
+// with the line limit, within the step timeout, and is killed: the harness neither waits for the
+// newline nor buffers without bound.
+TEST_F(ExecControllerTest, AnEndlessLineFailsAtTheLineLimitAndIsKilled) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string m =
+      RunErrorOf({.command = R"(read l; echo '{"type":"ready"}'; read l; yes x | tr -d '\n')",
+                  .step_timeout_s = 5.0,
+                  .label = "flood"},
+                 ShortTask(1.0));
+  EXPECT_TRUE(Contains(m, "exec controller 'flood' at t = 0 s"));
+  EXPECT_TRUE(Contains(m, "its reply is a line longer than"));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+}
+
+// A flood of lines on every step: blank lines (a stray print() in a loop) pass, and the run equals
+// the same controller's without them; a flood of chatter instead of the reply is a malformed
+// reply naming the step, not a hang.
+TEST_F(ExecControllerTest, AFloodOfLinesPerStep) {
+  const std::string dir = fs::temp_directory_path() / ("rovbench_flood_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string script = dir + "/flood.py";
+  std::ofstream(script) << "import sys\n"
+                           "blank, chatter = sys.argv[1] == 'blank', sys.argv[1] == 'chatter'\n"
+                           "sys.stdin.readline()\n"
+                           "print('{\"type\":\"ready\"}', flush=True)\n"
+                           "for line in sys.stdin:\n"
+                           "    if '\"step\"' not in line: continue\n"
+                           "    if blank: sys.stdout.write('\\n' * 5000)\n"
+                           "    if chatter: sys.stdout.write('debug: step\\n' * 5000)\n"
+                           "    sys.stdout.write('{\"wrench\":[10,0,0,0,0,0]}\\n')\n"
+                           "    sys.stdout.flush()\n";
+  const ClosedLoopScenario task = ShortTask(0.5);
+  auto run = [&](const std::string& mode) {
+    ExecController c(BenchModel(), {.command = kPython + " " + script + " " + mode, .label = mode});
+    return RunClosedLoop(BenchModel(), c, BenchAllocator(), task);
+  };
+  const ClosedLoopResult quiet = run("quiet"), blank = run("blank");
+  EXPECT_EQ(blank.samples(), quiet.samples());
+  EXPECT_EQ(blank.states, quiet.states);
+  EXPECT_GT(blank.states(6, blank.samples() - 1), 0.0) << "the wrench reached the vehicle";
+  const std::string m =
+      RunErrorOf({.command = kPython + " " + script + " chatter", .label = "chatter"}, task);
+  EXPECT_TRUE(Contains(m, "exec controller 'chatter' at t = 0 s"));
+  EXPECT_TRUE(Contains(m, "malformed reply: not JSON"));
+  EXPECT_TRUE(Contains(m, "debug: step"));
+  fs::remove_all(dir);
+}
+
 TEST_F(ExecControllerTest, WrongLengthIsRejected) {
   const std::string m = RunErrorOf(
       {.command = R"(read l; echo '{"type":"ready"}'; read l; echo '{"wrench":[1,2,3]}'; sleep 30)"},

@@ -8,7 +8,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -155,6 +157,101 @@ TEST_F(Cli, AWriteTheSystemRefusesExitsWithStatus1) {
   EXPECT_NE(r.output.find("/sys/rovbench_test.csv: cannot write: Permission denied"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists("/sys/rovbench_test.csv"));
+}
+
+// What a write the system refuses looks like to a user of each command that writes a file: exit
+// status 1, the path and the system's reason, and nothing left behind or destroyed (a link to the
+// full device stays a link, a directory in the file's place keeps its content, no temporary file
+// remains next to the output or in the temporary directory). The faults are ones the kernel imposes
+// on root too, since CI may run the tests as root: /dev/full (ENOSPC on every write) behind a
+// symbolic link, sysfs (which refuses to create files, EACCES, or EROFS where it is mounted read-only)
+// and a directory where the file should be (EISDIR). montecarlo and suite run have their own.
+TEST_F(Cli, OutputFaultsExitWithStatus1NameThePathAndLeaveNothingBehind) {
+  ASSERT_EQ(Rovbench("experiment heave --quiet --out " + Path("heave.csv")).status, 0);
+  const std::vector<std::pair<std::string, std::string>> commands = {
+      {"simulate --duration 1 --out @", ".csv"},
+      {"simulate --duration 1 --out @", ".mat"},
+      {"simulate --duration 1 --plot @", ".png"},
+      {"control --duration 2 --out @", ".csv"},
+      {"control --duration 2 --plot @", ".png"},
+      {"compare --duration 2 --controllers pid-p,backstepping --out @", ".txt"},
+      {"compare --duration 2 --controllers pid-p,backstepping --plot @", ".png"},
+      {"experiment heave --duration 5 --out @", ".csv"},
+      {"identify heave --data " + Path("heave.csv") + " --out @", ".yaml"},
+      {"analyze --operating-point u=0.001 --out @", ".txt"},
+      {"analyze --operating-point u=0.001 --mat-out @", ".mat"},
+      {"vehicle show --out @", ".yaml"},
+  };
+  auto listing = [](const fs::path& d) {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(d)) names.insert(e.path().filename().string());
+    return names;
+  };
+  auto temps_of = [](const std::string& name) {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+      n += e.path().filename().string().rfind("rovbench." + name, 0) == 0 ? 1 : 0;
+    return n;
+  };
+  for (std::size_t i = 0; i < commands.size(); ++i) {
+    for (const std::string fault : {"full", "read-only", "directory"}) {
+      const std::string name =
+          "o" + std::to_string(i) + "_" + std::to_string(::getpid()) + commands[i].second;
+      std::string path = Path(name);
+      std::vector<std::string> reasons;
+      if (fault == "full") {
+        fs::create_symlink("/dev/full", path);
+        reasons = {"No space left on device"};
+      } else if (fault == "read-only") {
+        path = "/sys/rovbench_" + name;
+        reasons = {"Permission denied", "Read-only file system", "Operation not permitted"};
+      } else {
+        fs::create_directories(path + "/inside");
+        reasons = {"Is a directory"};
+      }
+      const std::set<std::string> before = listing(dir_);
+      std::string args = commands[i].first;
+      args.replace(args.find('@'), 1, path);
+      SCOPED_TRACE(fault + ": " + args);
+      const CmdResult r = Rovbench(args);
+      EXPECT_EQ(r.status, 1) << r.output;
+      bool named = false;
+      for (const std::string& why : reasons)
+        named |= r.output.find(path + ": cannot write: " + why) != std::string::npos;
+      EXPECT_TRUE(named) << r.output;
+      EXPECT_EQ(listing(dir_), before) << "a temporary or partial file was left";
+      EXPECT_EQ(temps_of(name), 0);
+      if (fault == "full") {
+        EXPECT_TRUE(fs::is_symlink(path));
+        EXPECT_EQ(fs::read_symlink(path), "/dev/full");
+        EXPECT_TRUE(fs::is_character_file("/dev/full"));
+      } else if (fault == "read-only") {
+        EXPECT_FALSE(fs::exists(path));
+      } else {
+        EXPECT_TRUE(fs::is_directory(path + "/inside"));
+        fs::remove_all(path);
+      }
+      if (fault == "full") fs::remove(path);
+    }
+  }
+}
+
+// Where the output is writable to root, a directory without write permission shows the same to
+// any other user; the old file in it keeps its bytes.
+TEST_F(Cli, AReadOnlyDirectoryKeepsItsOldFile) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root writes a mode 555 directory; the sysfs case above covers it";
+  fs::create_directories(Path("ro"));
+  Write("ro/o.csv", "old");
+  fs::permissions(Path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
+  const CmdResult r = Rovbench("simulate --duration 1 --out " + Path("ro/o.csv"));
+  fs::permissions(Path("ro"), fs::perms::owner_all);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find(Path("ro/o.csv") + ": cannot write: Permission denied"), std::string::npos)
+      << r.output;
+  std::ifstream in(Path("ro/o.csv"));
+  std::string old;
+  std::getline(in, old);
+  EXPECT_EQ(old, "old");
 }
 
 TEST_F(Cli, HelpExitsZero) {

@@ -2,14 +2,19 @@
 // the same files for any thread count, and no files left behind by a failure.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "rovbench/study/journal.h"
 #include "rovbench/study/uncertainty.h"
 #include "run_cli.h"
 #include "test_util.h"
@@ -226,20 +231,114 @@ TEST(MonteCarloCli, BadFlagsAndFilesExitWith2AndWriteNothing) {
   EXPECT_FALSE(fs::exists(dir.Path("never")));
 }
 
+// A write the system refuses is exit status 1 with the path and the reason (errors.h). The four
+// files are complete in their temporaries before the first rename, so none of this run appears and
+// a previous run's files keep their bytes; the samples stay in the journal, from which --resume
+// writes the files without running them again once the fault is gone.
 TEST(MonteCarloCli, NoPartialFilesAfterAFailedWrite) {
   test::TempDir dir;
-  // The plot's name is taken by a directory: the last file cannot be written, so none may appear.
   const std::string out = dir.Path("o");
-  fs::create_directories(out + "/boxplots.png");
-  const CmdResult r = RunCli("montecarlo --samples 3 --duration 2 --quiet --out " + out);
-  EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_TRUE(Contains(r.output, "boxplots.png: cannot write: is a directory"));
-  EXPECT_EQ(FileCount(out), 1) << "only the blocking directory may remain";
+  const std::string args = "montecarlo --samples 3 --duration 2 --quiet --out " + out;
+  // The plot's name is taken by a directory.
+  fs::create_directories(out + "/boxplots.png/inside");
+  const CmdResult r = RunCli(args);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_TRUE(Contains(r.output, out + "/boxplots.png: cannot write: Is a directory")) << r.output;
+  EXPECT_EQ(FileCount(out), 2) << "only the blocking directory and the journal may remain";
+  EXPECT_TRUE(fs::exists(out + "/montecarlo.journal"));
+  EXPECT_TRUE(fs::exists(out + "/boxplots.png/inside"));
+  fs::remove_all(out + "/boxplots.png");
+  const CmdResult resumed = RunCli(args + " --resume");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_EQ(FileCount(out), 4) << "the four files, and the journal removed";
+  const std::string old_samples = ReadAll(out + "/samples.csv");
+
+  // The full device behind the plot's name, with the files of the run above in place: they keep
+  // their bytes, the link stays a link.
+  fs::remove(out + "/boxplots.png");
+  fs::create_symlink("/dev/full", out + "/boxplots.png");
+  const CmdResult full = RunCli("montecarlo --samples 4 --duration 2 --quiet --out " + out);
+  EXPECT_EQ(full.status, 1) << full.output;
+  EXPECT_TRUE(Contains(full.output, out + "/boxplots.png: cannot write: No space left on device"))
+      << full.output;
+  EXPECT_EQ(ReadAll(out + "/samples.csv"), old_samples);
+  EXPECT_TRUE(fs::is_symlink(out + "/boxplots.png"));
+  EXPECT_EQ(FileCount(out), 5) << "the old files, the link and the journal";
+
+  // A directory where nothing may be created, even by root (sysfs).
+  const std::string ro = "/sys/rovbench_mc_" + std::to_string(::getpid());
+  const CmdResult denied = RunCli("montecarlo --samples 3 --duration 2 --quiet --out " + ro);
+  EXPECT_EQ(denied.status, 1) << denied.output;
+  EXPECT_TRUE(Contains(denied.output, ro + ": cannot create the directory: ")) << denied.output;
+  EXPECT_FALSE(fs::exists(ro));
+
   // --out naming a file is refused before anything runs.
   std::ofstream(dir.Path("file")) << "x";
   const CmdResult f = RunCli("montecarlo --samples 3 --duration 2 --quiet --out " + dir.Path("file"));
   EXPECT_EQ(f.status, 2) << f.output;
   EXPECT_EQ(ReadAll(dir.Path("file")), "x");
+}
+
+std::vector<std::string> Split(const std::string& args) {
+  std::vector<std::string> out;
+  std::istringstream in(args);
+  for (std::string a; in >> a;) out.push_back(a);
+  return out;
+}
+
+// SIGINT and SIGTERM during a study: a clean stop with the shell's status (128 + the signal), no
+// output file and no temporary, the completed samples in the journal; --resume then ends with the
+// files of an uninterrupted run, byte for byte, whatever the thread count of either part. The
+// child is signalled once its journal holds a sample (never after a fixed sleep alone); the study
+// is long enough (seconds) that it is still running then.
+TEST(MonteCarloCli, ASignalStopsCleanlyAndResumeGivesTheSameFiles) {
+  struct Case {
+    int sig;
+    int status;
+    const char* name;
+    std::string batch;
+  };
+  for (const Case& c : {Case{SIGINT, 130, "SIGINT", ""}, Case{SIGTERM, 143, "SIGTERM", " --batch off"},
+                        Case{SIGTERM, 143, "SIGTERM", ""}, Case{SIGINT, 130, "SIGINT", " --batch off"}}) {
+    SCOPED_TRACE(std::string(c.name) + c.batch);
+    test::TempDir dir;
+    // Batched, a chunk is up to 24 samples here: more samples and longer runs keep the study going for
+    // seconds after its first chunk. Scalar, every sample is a chunk.
+    const std::string size = c.batch.empty() ? "--samples 96 --duration 200" : "--samples 48 --duration 60";
+    const std::string common = "montecarlo " + size + " --controllers pid-p,backstepping --quiet" + c.batch;
+    const std::string args = common + " --seed 3";
+    const CmdResult ref = RunCli(args + " --threads 2 --out " + dir.Path("ref"));
+    ASSERT_EQ(ref.status, 0) << ref.output;
+
+    const std::string out = dir.Path("o"), journal = out + "/montecarlo.journal";
+    test::Background child(Split(args + " --threads 1 --out " + out), dir.Path("log"));
+    ASSERT_TRUE(child.WaitFor([&] { return CountJournalRecords(journal) >= 1; }, std::chrono::seconds(120)))
+        << "the study ended before it could be signalled: " << ReadAll(dir.Path("log"));
+    child.Signal(c.sig);
+    ASSERT_EQ(child.Wait(std::chrono::seconds(120)), c.status) << ReadAll(dir.Path("log"));
+    const std::string log = ReadAll(dir.Path("log"));
+    EXPECT_TRUE(Contains(log, std::string("interrupted by ") + c.name)) << log;
+    EXPECT_TRUE(Contains(log, "--resume")) << log;
+    EXPECT_EQ(FileCount(out), 1) << "only the journal: no output file, no temporary";
+    const long kept = CountJournalRecords(journal);
+    EXPECT_GE(kept, 1);
+
+    // Other arguments are refused, naming what differs, and the journal is kept.
+    const CmdResult other = RunCli(common + " --seed 4 --resume --out " + out);
+    EXPECT_EQ(other.status, 2) << other.output;
+    EXPECT_TRUE(Contains(other.output, "--seed: '3' in the journal, '4' now")) << other.output;
+    EXPECT_EQ(CountJournalRecords(journal), kept);
+
+    const CmdResult resumed = RunCli(args + " --resume --threads 2 --out " + out);
+    ASSERT_EQ(resumed.status, 0) << resumed.output;
+    for (const char* f : {"samples.csv", "summary.csv", "summary.md", "boxplots.png"})
+      EXPECT_EQ(ReadAll(out + "/" + f), ReadAll(dir.Path("ref") + "/" + f)) << f;
+    EXPECT_FALSE(fs::exists(journal)) << "a completed run removes its journal";
+    EXPECT_EQ(FileCount(out), 4);
+  }
+  const CmdResult no_out = RunCli("montecarlo --samples 2 --duration 1 --resume");
+  EXPECT_EQ(no_out.status, 2) << no_out.output;
+  EXPECT_TRUE(Contains(no_out.output, "--resume: needs --out")) << no_out.output;
 }
 
 }  // namespace

@@ -242,3 +242,201 @@ TEST(Controllers, PidPUpdateEqualsTheCascadeWrittenWithJAndItsInverse) {
 
 }  // namespace
 }  // namespace rovbench
+
+// ---------------------------------------------------------------- PID-P anti-windup
+
+namespace rovbench {
+namespace {
+
+const Model& Model6() {
+  static const Model m = MakeModel(BenchmarkVehicle());
+  return m;
+}
+
+// At rest at the origin (J = I, nu = 0) and a set-point, the PID-P wrench is
+// tau = Kv (Kp e + Ki int(e)) (controllers.h), so the integral term Ki int(e) is tau / Kv - Kp e.
+Vec6 IntegralTerm(const PidPGains& g, const Vec6& tau, const Vec6& e) {
+  return tau.cwiseQuotient(g.inner_kp) - g.outer_kp.cwiseProduct(e);
+}
+
+AllocationResult Unmet(const Vec6& unmet, const Vec6& unreachable = Vec6::Zero()) {
+  AllocationResult a;
+  a.unmet = unmet;
+  a.unreachable = unreachable;
+  return a;
+}
+
+TEST(PidPAntiWindup, TheIntegratorAccumulatesStopsWhileSaturatedAndResumes) {
+  const PidPGains g = PidPGains::Tuned(Model6());
+  PidPController c(Model6(), g);
+  c.Reset();
+  Reference ref;
+  ref.eta << 0.1, -0.2, 0.05, 0.01, -0.02, 0.03;  // small: far from the clamp (Ki int(e) << 0.5)
+  const Vec6 e = ref.eta;                         // the state is the origin
+  const Vec12 x = Vec12::Zero();
+  const double dt = 0.01;
+  // Ki int(e) after j updates (the first with dt = 0, as the harness calls it) is Ki (j - 1) dt e.
+  // The inference divides by Kv ~ 100-200 and subtracts: 1e-12 relative to Kp e.
+  const double tol = 1e-12;
+  Vec6 tau = c.Update(0.0, 0.0, x, ref);
+  EXPECT_TRUE(test::Near(IntegralTerm(g, tau, e), Vec6::Zero(), tol));
+  for (int j = 2; j <= 30; ++j) {
+    c.OnAllocation(Unmet(Vec6::Zero()));
+    tau = c.Update((j - 1) * dt, dt, x, ref);
+    EXPECT_TRUE(test::Near(IntegralTerm(g, tau, e), Vec6(g.outer_ki.cwiseProduct(e) * ((j - 1) * dt)), tol))
+        << j;
+  }
+  const Vec6 before = IntegralTerm(g, tau, e);
+  ASSERT_GT(before.cwiseAbs().minCoeff(), 0.0);
+  // The allocation reports a wrench the limits withheld: the integrator stops (conditional
+  // integration), whatever the error, for as long as it is reported.
+  for (int j = 0; j < 10; ++j) {
+    c.OnAllocation(Unmet((Vec6() << 5, 0, 0, 0, 0, 0).finished()));
+    tau = c.Update(1.0 + j * dt, dt, x, ref);
+    EXPECT_EQ(IntegralTerm(g, tau, e), before) << j;
+  }
+  // Delivered in full again: it resumes from where it stopped, one dt e per update.
+  c.OnAllocation(Unmet(Vec6::Zero()));
+  tau = c.Update(2.0, dt, x, ref);
+  EXPECT_TRUE(test::Near(IntegralTerm(g, tau, e), Vec6(before + g.outer_ki.cwiseProduct(e) * dt), tol));
+  // Reset empties it.
+  c.Reset();
+  EXPECT_TRUE(test::Near(IntegralTerm(g, c.Update(0.0, 0.0, x, ref), e), Vec6::Zero(), tol));
+}
+
+TEST(PidPAntiWindup, TheIntegralTermIsClampedToTheLimitAndUnwindsAtOnce) {
+  const PidPGains g = PidPGains::Tuned(Model6());
+  ASSERT_EQ(g.integral_limit, 0.5);
+  PidPController c(Model6(), g);
+  Reference ref;
+  ref.eta << 10, -10, 4, 0.5, -0.5, 1.0;
+  const Vec6 e = ref.eta;
+  const Vec12 x = Vec12::Zero();
+  // 200 s of a large error, always delivered: unclamped, Ki int(e) would reach Ki 200 e (62 m/s in x).
+  Vec6 tau;
+  for (int j = 0; j <= 200; ++j) {
+    c.OnAllocation(Unmet(Vec6::Zero()));
+    tau = c.Update(j, j == 0 ? 0.0 : 1.0, x, ref);
+  }
+  const Vec6 limit = g.integral_limit * e.cwiseSign();
+  EXPECT_TRUE(test::Near(IntegralTerm(g, tau, e), limit, 1e-12));
+  // Clamped, not merely slowed: one update with the error reversed takes Ki e dt off the limit.
+  const double dt = 0.5;
+  c.OnAllocation(Unmet(Vec6::Zero()));
+  ref.eta = -e;
+  tau = c.Update(201.0, dt, x, ref);
+  EXPECT_TRUE(test::Near(IntegralTerm(g, tau, -e), Vec6(limit - g.outer_ki.cwiseProduct(e) * dt), 1e-12));
+  // The book's gains have no limit (integral_limit = inf): the same run winds up without bound.
+  const PidPGains book = PidPGains::Book();
+  ASSERT_TRUE(std::isinf(book.integral_limit));
+  PidPController b(Model6(), book);
+  ref.eta = e;
+  for (int j = 0; j <= 200; ++j) {
+    b.OnAllocation(Unmet(Vec6::Zero()));
+    tau = b.Update(j, j == 0 ? 0.0 : 1.0, x, ref);
+  }
+  EXPECT_TRUE(
+      test::Near(IntegralTerm(book, tau, e), Vec6(book.outer_ki.cwiseProduct(e) * 200.0), 1e-9, 1e-12));
+}
+
+TEST(PidPAntiWindup, AnUnreachableDirectionOnlyStopsTheGrowthAlongIt) {
+  // A fault made surge unreachable (unmet = unreachable: nothing withheld by the limits): the
+  // increment that would push further into surge is removed, the other degrees of freedom integrate,
+  // and an increment that unwinds surge passes (controllers.h, ProjectOutWindup).
+  const PidPGains g = PidPGains::Tuned(Model6());
+  PidPController c(Model6(), g);
+  Reference ref;
+  ref.eta << 0.2, 0.1, -0.1, 0, 0, 0.05;
+  const Vec12 x = Vec12::Zero();
+  const Vec6 surge = (Vec6() << 1, 0, 0, 0, 0, 0).finished();
+  c.Update(0.0, 0.0, x, ref);
+  c.OnAllocation(Unmet(3.0 * surge, 3.0 * surge));
+  Vec6 tau = c.Update(0.1, 0.1, x, ref);
+  Vec6 expected = g.outer_ki.cwiseProduct(ref.eta) * 0.1;
+  expected(0) = 0.0;  // at the origin J = I: the direction is surge alone
+  EXPECT_TRUE(test::Near(IntegralTerm(g, tau, ref.eta), expected, 1e-12));
+  // The error in surge reversed: that increment unwinds, so it passes.
+  ref.eta(0) = -0.2;
+  c.OnAllocation(Unmet(3.0 * surge, 3.0 * surge));
+  tau = c.Update(0.2, 0.1, x, ref);
+  expected += g.outer_ki.cwiseProduct(ref.eta) * 0.1;
+  EXPECT_TRUE(test::Near(IntegralTerm(g, tau, ref.eta), expected, 1e-12));
+}
+
+// Re-implements the documented law next to the controller in a closed loop: conditional
+// integration (stop while the previous allocation left a wrench unmet by the limits), the clamp
+// |Ki int(e)| <= integral_limit, and tau = Kv (J^-1 (Kp e + Ki int(e) - Kd J nu) - nu) for a
+// set-point, with J from the model's kinematics; counts how often each branch acted.
+class PidPReplica : public Controller {
+ public:
+  PidPReplica(PidPController& c, const PidPGains& g) : c_(c), g_(g) {}
+  std::string name() const override { return c_.name(); }
+  void Reset() override {
+    c_.Reset();
+    integral_.setZero();
+    hold_ = false;
+  }
+  Vec6 Update(double t, double dt, const Vec12& x, const Reference& ref) override {
+    const Vec6 tau = c_.Update(t, dt, x, ref);
+    const Vec6 eta = x.head<6>(), nu = x.tail<6>();
+    Vec6 e = ref.eta - eta;
+    for (int i = 3; i < 6; ++i) e(i) = std::atan2(std::sin(e(i)), std::cos(e(i)));
+    if (hold_) {
+      ++held;
+    } else {
+      integral_ += dt * e;
+      for (int i = 0; i < 6; ++i) {
+        const double bound = g_.integral_limit / g_.outer_ki(i);
+        if (std::abs(integral_(i)) > bound) {
+          integral_(i) = std::copysign(bound, integral_(i));
+          ++clamped;
+        }
+      }
+    }
+    const Mat6 J = KinematicsMatrix<double>(eta);
+    const Vec6 eta_dot_c =
+        g_.outer_kp.cwiseProduct(e) + g_.outer_ki.cwiseProduct(integral_) - g_.outer_kd.cwiseProduct(J * nu);
+    const Vec6 expected = g_.inner_kp.cwiseProduct(Vec6(J.lu().solve(eta_dot_c)) - nu);
+    worst = std::max(worst, (tau - expected).cwiseAbs().maxCoeff() / (1.0 + expected.cwiseAbs().maxCoeff()));
+    return tau;
+  }
+  void OnAllocation(const AllocationResult& a) override {
+    c_.OnAllocation(a);
+    // A withheld wrench above 1 nN / nN m: the allocation's rounding on a delivered wrench is ~1e-13.
+    hold_ = (a.unmet - a.unreachable).cwiseAbs().maxCoeff() > 1e-9;
+  }
+  long held = 0, clamped = 0;
+  double worst = 0.0;
+
+ private:
+  PidPController& c_;
+  PidPGains g_;
+  Vec6 integral_ = Vec6::Zero();
+  bool hold_ = false;
+};
+
+TEST(PidPAntiWindup, InASaturatingRunTheControllerFollowsTheDocumentedLaw) {
+  // A 6 m step in x and y and a 1 rad turn: the velocity demand saturates the thrusters early (the
+  // integrator must hold) and the large errors afterwards reach the integral clamp.
+  PidPGains g = PidPGains::Tuned(Model6());
+  g.outer_kd.setConstant(0.2);  // exercise the derivative path as well
+  PidPController c(Model6(), g);
+  PidPReplica replica(c, g);
+  ClosedLoopScenario sc;
+  sc.duration_s = 120.0;
+  sc.reference = ReferenceTrajectory::Setpoint((Vec6() << 6, -6, 1, 0, 0, 1.0).finished());
+  const Allocator alloc(Model6(), AllocationMethod::PseudoInverse);
+  const ClosedLoopResult r = RunClosedLoop(Model6(), replica, alloc, sc);
+  EXPECT_GT(r.saturated_samples, 0);
+  // Measured: 311 samples held, 259 clampings, a worst relative difference of 6e-15.
+  EXPECT_GT(replica.held, 0) << "the run never saturated: the hold was not exercised";
+  EXPECT_GT(replica.clamped, 0) << "the integral never reached its limit: the clamp was not exercised";
+  // The same law evaluated twice, J^-1 by LU here and in closed form there (|theta| small):
+  // rounding, 1e-11 relative to the wrench.
+  EXPECT_LT(replica.worst, 1e-11);
+  // And it still arrives: within 2 cm of the target.
+  EXPECT_LT((r.states.col(r.samples() - 1).head<3>() - Eigen::Vector3d(6, -6, 1)).norm(), 0.02);
+}
+
+}  // namespace
+}  // namespace rovbench

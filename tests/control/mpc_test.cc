@@ -285,11 +285,24 @@ TEST(MpcControllers, BothReachTheBooksTargetWithinTheLimits) {
     Controller* c;
     const VecX* u;
     const MpcStats* stats;
+    int problems_per_solve;  // QPs per MPC sample: one, or one per loop of the decentralised scheme
   };
-  for (const Case& k : {Case{&central, &central.last_command(), &central.stats()},
-                        Case{&decentral, &decentral.last_command(), &decentral.stats()}}) {
+  const ClosedLoopScenario task = BookTask();
+  // The harness samples at t_k = k Ts, k = 0 .. duration / Ts; the MPC solves at its first sample and
+  // then at every sample at least its period after the last solve: with a period of 10 harness
+  // periods, at k = 0, 10, 20, ..., so 1 + (samples - 1) / 10 times (1201 over 120 s). A rate other
+  // than 10 Hz (or a solve at every harness sample) gives another count.
+  const MpcGains defaults;
+  const long samples = std::lround(task.duration_s / task.control_period_s) + 1;
+  const long stride = std::lround(defaults.sample_time_s / task.control_period_s);
+  ASSERT_NEAR(stride * task.control_period_s, defaults.sample_time_s, 1e-12);  // a whole multiple
+  ASSERT_EQ((samples - 1) % stride, 0);
+  const long mpc_samples = 1 + (samples - 1) / stride;
+  for (const Case& k : {Case{&central, &central.last_command(), &central.stats(), 1},
+                        Case{&decentral, &decentral.last_command(), &decentral.stats(), 6}}) {
     WithinLimits checked(*k.c, k.u);
-    const ClosedLoopResult r = RunClosedLoop(Bench(), checked, alloc, BookTask());
+    const ClosedLoopResult r = RunClosedLoop(Bench(), checked, alloc, task);
+    ASSERT_EQ(r.samples(), samples);
     const ClosedLoopMetrics m = ComputeMetrics(r, 0.01);
     EXPECT_LE(checked.worst, 0.0) << k.c->name() << ": a command outside the limits";
     EXPECT_GT(checked.peak, 50.0) << k.c->name();  // the limits were approached, not idle
@@ -298,7 +311,14 @@ TEST(MpcControllers, BothReachTheBooksTargetWithinTheLimits) {
     EXPECT_LT(m.max_abs_roll, 0.1) << k.c->name();
     EXPECT_LT(m.max_abs_pitch, 0.1) << k.c->name();
     EXPECT_EQ(k.stats->failures, 0) << k.c->name();
-    EXPECT_GT(k.stats->solves, 1000) << k.c->name();  // 10 Hz over 120 s (6 loops for mpc)
+    EXPECT_EQ(k.stats->solves, k.problems_per_solve * mpc_samples) << k.c->name();
+    EXPECT_LE(k.stats->unconstrained, k.stats->solves) << k.c->name();
+    // The command is held between MPC samples: the logged demand changes only at k = 0, 10, 20, ...
+    long changes_off_grid = 0;
+    for (int j = 1; j < r.samples(); ++j) {
+      if (j % stride != 0 && r.tau_demand.col(j) != r.tau_demand.col(j - 1)) ++changes_off_grid;
+    }
+    EXPECT_EQ(changes_off_grid, 0) << k.c->name();
   }
 }
 
@@ -345,10 +365,18 @@ TEST(MpcControllers, ThrusterPairingLosesTheVehicle) {
   spec.preset = "thruster-pairing";
   const auto c = MakeController(spec, Bench());
   const Allocator alloc(Bench(), AllocationMethod::PseudoInverse);
-  const ClosedLoopMetrics m = ComputeMetrics(RunClosedLoop(Bench(), *c, alloc, BookTask(0.0, 60.0)), 0.01);
-  EXPECT_GT(m.time_saturated_s, 30.0);
-  EXPECT_TRUE(std::isinf(m.dof[0].settling_time_s) || std::isinf(m.dof[1].settling_time_s) ||
-              m.max_abs_pitch > 0.1);
+  const ClosedLoopResult r = RunClosedLoop(Bench(), *c, alloc, BookTask(0.0, 60.0));
+  const ClosedLoopMetrics m = ComputeMetrics(r, 0.01);
+  // Each of what docs/control.md says of this run, asserted on its own:
+  // the commands sit on the limits for the whole run (60 of 60 s: every sample),
+  EXPECT_EQ(r.saturated_samples, r.samples());
+  // the vehicle does not settle: the sway never enters the 2 % band to stay, and at the end the
+  // position is still outside the 2 % band (0.04 m) of the 2 m step (measured 0.097 m),
+  EXPECT_TRUE(std::isinf(m.dof[1].settling_time_s)) << m.dof[1].settling_time_s;
+  EXPECT_GT(m.position_error_final, 0.04);
+  // and the fighting loops pitch it beyond the 0.1 rad every working controller keeps below
+  // (measured 0.30 rad).
+  EXPECT_GT(m.max_abs_pitch, 0.1);
 }
 
 TEST(MpcControllers, ADeratedThrusterMakesTheProblemInfeasibleAndTheFallbackApplies) {

@@ -32,6 +32,37 @@ constexpr double kNrr = 6.079;
 
 double SteadyHeave(double force) { return (-kZw + std::sqrt(kZw * kZw + 4.0 * kZww * force)) / (2.0 * kZww); }
 
+// The heave step from rest in closed form: M w' = F - a w - b w^2 is a Riccati equation with
+// constant coefficients. With the roots w1 > 0 > w2 of b w^2 + a w - F, c = w1 / w2 < 0 and
+// k = b (w1 - w2) / M, separation of variables gives w(t) = w1 (1 - E) / (1 - c E), E = exp(-k t),
+// and integrating (1 - E) / (1 - c E) = 1/c + (1 - 1/c) / (1 - c E) once more the depth
+// z(t) = w1 [t / c + (1 - 1/c) (ln(exp(k t) - c) - ln(1 - c)) / k].
+struct HeaveClosedForm {
+  double w1, w2, c, k;
+  explicit HeaveClosedForm(double force)
+      : w1(SteadyHeave(force)),
+        w2((-kZw - std::sqrt(kZw * kZw + 4.0 * kZww * force)) / (2.0 * kZww)),
+        c(w1 / w2),
+        k(kZww * (w1 - w2) / kHeaveMass) {}
+  double W(double t) const {
+    const double E = std::exp(-k * t);
+    return w1 * (1.0 - E) / (1.0 - c * E);
+  }
+  double Z(double t) const {
+    return w1 * (t / c + (1.0 - 1.0 / c) * (std::log(std::exp(k * t) - c) - std::log(1.0 - c)) / k);
+  }
+  // The time at which z reaches `depth` (z increases monotonically): bisection to 1e-13 s.
+  double TimeAtDepth(double depth) const {
+    double lo = 0.0, hi = 1.0;
+    while (Z(hi) < depth) hi *= 2.0;
+    while (hi - lo > 1e-13) {
+      const double mid = 0.5 * (lo + hi);
+      (Z(mid) < depth ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+};
+
 using test::ErrorOf;
 
 // Mean and ripple (max - min) of row `i` of the states over the last `n` samples.
@@ -232,16 +263,28 @@ TEST(HeaveStep, ReachesOneMetreNearTheSteadyHeaveVelocity) {
   EXPECT_EQ(e.truth.commands(2, 0), 5.0);
   EXPECT_EQ(e.truth.commands(3, 0), 5.0);
   EXPECT_EQ(e.truth.commands.row(0).cwiseAbs().maxCoeff(), 0.0);
-  // The run stops at the first sample at 1 m: 8.07 s on the benchmark.
+  // The run stops at the first sample of the 0.01 s grid at or below 1 m. The decoupled heave
+  // equation above, in closed form, reaches 1 m at t* = 8.06923 s, so at the sample 8.07 s. The full
+  // model adds the pitch the T3/T4 moment starts (theta <= 2.4 mrad, u <= 4.4e-4 m/s by 8 s), so
+  // z_dot = w cos(theta) - u sin(theta) departs from w by < 2e-6 m/s: under 2e-5 m of depth, 1e-4 s
+  // of time; t* is 7.7e-4 s from the nearest grid point (asserted above 1e-4 s).
+  const HeaveClosedForm heave(10.0);
+  const double t_star = heave.TimeAtDepth(1.0);
+  const double t_stop = std::ceil(t_star / 0.01) * 0.01;
+  ASSERT_GT(std::min(t_star - std::floor(t_star / 0.01) * 0.01, t_stop - t_star), 1e-4);
   EXPECT_GE(e.truth.states(2, n - 1), 1.0);
   EXPECT_LT(e.truth.states(2, n - 2), 1.0);
-  EXPECT_NEAR(e.truth.t(n - 1), 8.07, 1e-9);
+  EXPECT_NEAR(e.truth.t(n - 1), t_stop, 1e-9);
+  EXPECT_NEAR(t_stop, 8.07, 1e-9);  // the figure docs/identification.md quotes
   EXPECT_EQ(e.scenario.duration_s, e.truth.t(n - 1));
   EXPECT_EQ(e.data.samples(), n);
-  // Still accelerating slightly at 1 m: w = 0.1760 m/s, 97 % of the steady 0.18102.
+  // Still accelerating slightly at 1 m: w(8.07 s) of the closed form (0.175958 m/s), 97 % of the
+  // steady w1 = (-a + sqrt(a^2 + 4 b F)) / (2 b). The run's solver (rtol 1e-9) and the pitch
+  // coupling leave it 6e-9 m/s from the closed form (measured); 1e-7 asserted.
   const double w_ss = SteadyHeave(10.0);
-  EXPECT_NEAR(w_ss, 0.18101523, 1e-8);
-  EXPECT_NEAR(e.truth.states(8, n - 1), 0.17596, 1e-5);
+  EXPECT_NEAR(kZw * w_ss + kZww * w_ss * w_ss, 10.0, 1e-12);  // the root solves F = a w + b w^2
+  EXPECT_NEAR(e.truth.states(8, n - 1), heave.W(t_stop), 1e-7);
+  EXPECT_NEAR(heave.W(t_stop) / w_ss, 0.97, 0.005);
   EXPECT_EQ(e.data.Channel("w")(n - 1), e.truth.states(8, n - 1));
 
   // Run on: w settles where 10 N = 5.682 w + 273.8 w^2 (docs/model.md: w = 0.1109 m/s at 4 N). The
@@ -256,11 +299,18 @@ TEST(HeaveStep, ReachesOneMetreNearTheSteadyHeaveVelocity) {
   EXPECT_LT(ripple, 2e-6);
   EXPECT_NEAR(kZw * w_end + kZww * w_end * w_end, 10.0, 1e-3);
 
-  // 4 N gives the figure of docs/model.md (figures reproduced).
+  // 4 N: the steady root of 4 = a w + b w^2, which docs/model.md quotes as 0.1109 m/s.
   o.total_force_N = 4.0;
   const Experiment four = HeaveStep(m, o, ExperimentSetup{}, rng);
   EXPECT_EQ(four.truth.commands(2, 0), 2.0);
-  EXPECT_NEAR(Tail(four.truth, 8, 500).first, 0.1109, 5e-5);
+  // At 4 N the approach is slower (k = 0.33 /s): at 25-30 s w is still 2e-5 below the root, so the
+  // tail is compared with the closed form on the same samples, to the 2e-6 of the 10 N case.
+  const HeaveClosedForm heave4(4.0);
+  const int n4 = four.truth.samples();
+  double closed_tail = 0.0;
+  for (int k = n4 - 500; k < n4; ++k) closed_tail += heave4.W(four.truth.t(k)) / 500.0;
+  EXPECT_NEAR(Tail(four.truth, 8, 500).first, closed_tail, 2e-6);
+  EXPECT_NEAR(SteadyHeave(4.0), 0.1109, 5e-5);
 }
 
 TEST(YawConstant, EachCommandReachesASteadyYawRate) {
@@ -293,6 +343,33 @@ TEST(YawConstant, EachCommandReachesASteadyYawRate) {
   }
 }
 
+struct YawSinePeaks {
+  double rate, acceleration;  // largest |r| [rad/s] and |r'| [rad/s^2] over the second half
+};
+
+// The decoupled yaw equation M r' = N sin(2 pi f t) - N_rr |r| r from rest, by classical RK4 at 1 ms,
+// sampled every 0.01 s; the peaks over the samples after duration / 2 (as the test reads the run).
+YawSinePeaks YawAlone(double mass, double moment, double f, double duration) {
+  auto rdot = [&](double t, double r) {
+    return (moment * std::sin(2.0 * std::numbers::pi * f * t) - kNrr * std::abs(r) * r) / mass;
+  };
+  const double h = 1e-3;
+  const long steps = std::lround(duration / h);
+  double r = 0.0;
+  YawSinePeaks p{0.0, 0.0};
+  for (long i = 0; i < steps; ++i) {
+    const double t = i * h;
+    const double k1 = rdot(t, r), k2 = rdot(t + h / 2, r + h / 2 * k1), k3 = rdot(t + h / 2, r + h / 2 * k2),
+                 k4 = rdot(t + h, r + h * k3);
+    r += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    if ((i + 1) % 10 == 0 && (i + 1) * h > duration / 2 + 1e-9) {
+      p.rate = std::max(p.rate, std::abs(r));
+      p.acceleration = std::max(p.acceleration, std::abs(rdot((i + 1) * h, r)));
+    }
+  }
+  return p;
+}
+
 TEST(YawSine, PeakYawRateStaysBelowTheSteadyRate) {
   const Model& m = Benchmark();
   std::mt19937_64 rng(1);
@@ -309,13 +386,22 @@ TEST(YawSine, PeakYawRateStaysBelowTheSteadyRate) {
     }
     // The book: 0.385 rad/s under the sine against 0.435 rad/s steady (89 %); the benchmark at 0.1 Hz
     // gives 85-86 % (0.6915 / 0.8140 at 2.7 V, 0.7263 / 0.8437 at 2.9 V).
-    const double r_ss = std::sqrt((m.thrust_map * CommandPattern(m, 5))(5) * amplitude / kNrr);
+    const double n_per_volt = (m.thrust_map * CommandPattern(m, 5))(5);
+    const double r_ss = std::sqrt(n_per_volt * amplitude / kNrr);
     const double peak = e.truth.states.row(11).tail(3000).cwiseAbs().maxCoeff();
-    EXPECT_NEAR(peak, amplitude == 2.7 ? 0.69146 : 0.72629, 1e-4);
+    // The oracle: the yaw equation alone, (I_z - N_rdot) r' = N_V A sin(2 pi 0.1 t) - N_rr |r| r,
+    // integrated here by RK4 (h = 1 ms) and read on the same 0.01 s grid over the last 30 s.
+    const YawSinePeaks oracle = YawAlone(m.M(5, 5), n_per_volt * amplitude, 0.1, 60.0);
+    // The full model adds the roll the yaw pattern's moment starts (|phi| < 5 mrad, as in the
+    // constant test above) and its small inertial coupling into yaw (the off-diagonal entries of
+    // M's yaw row sum to 0.01 against M_66 = 6.99): measured 1.4e-7 rad/s here, so 1e-6 asserted.
+    EXPECT_NEAR(peak, oracle.rate, 1e-6);
+    EXPECT_NEAR(peak, amplitude == 2.7 ? 0.69146 : 0.72629, 1e-4);  // the figures quoted above
     EXPECT_GT(peak / r_ss, 0.84);
     EXPECT_LT(peak / r_ss, 0.87);
-    EXPECT_NEAR(e.data.Channel("rdot").tail(3000).cwiseAbs().maxCoeff(), amplitude == 2.7 ? 0.5045 : 0.5353,
-                1e-3);
+    // The IMU's r_dot against the oracle's: measured 2e-6 rad/s^2 apart, 1e-5 asserted.
+    EXPECT_NEAR(e.data.Channel("rdot").tail(3000).cwiseAbs().maxCoeff(), oracle.acceleration, 1e-5);
+    EXPECT_NEAR(oracle.acceleration, amplitude == 2.7 ? 0.5045 : 0.5353, 1e-3);  // as quoted before
   }
 }
 

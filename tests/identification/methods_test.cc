@@ -47,8 +47,19 @@ TEST(DragFit, TableThreeFiveGivesTheBooksQuadraticYawDamping) {
   // to the unrounded CFD moments; the table's three-decimal moments give 6.058.
   EXPECT_NEAR(4.8045 + 1.2749, 6.0794, 1e-12);
   EXPECT_NEAR(d.quadratic, 6.0794, 0.025);
-  EXPECT_NEAR(d.r_squared, 0.99927, 1e-5);         // centred
-  EXPECT_NEAR(d.r_squared_origin, 0.99977, 1e-5);  // uncentred (the figure prints 0.9994)
+  // R^2 by its definitions, from the residuals of y = N_rr x computed here: centred
+  // 1 - RSS / sum (y - mean y)^2, and uncentred (a trendline through 0) 1 - RSS / sum y^2.
+  const VecX x = r.array().square();
+  const double k = x.dot(N) / x.squaredNorm();
+  const double rss = (N - k * x).squaredNorm();
+  const double centred = 1.0 - rss / (N.array() - N.mean()).square().sum();
+  const double uncentred = 1.0 - rss / N.squaredNorm();
+  // Three points, a handful of operations: rounding, 1e-12.
+  EXPECT_NEAR(d.r_squared, centred, 1e-12);
+  EXPECT_NEAR(d.r_squared_origin, uncentred, 1e-12);
+  EXPECT_NEAR(centred, 0.99927, 1e-5);         // the values quoted in docs/identification.md
+  EXPECT_NEAR(uncentred, 0.99977, 1e-5);       // (Fig. 3.10 prints 0.9994, fitted to the unrounded CFD)
+  EXPECT_GT(d.r_squared_origin, d.r_squared);  // sum y^2 > sum (y - mean)^2 for these y
   EXPECT_GT(d.quadratic_sd, 0.0);
   EXPECT_LT(d.quadratic_sd, 0.1);
 }

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <sstream>
@@ -19,6 +20,9 @@
 #include "rovbench/common/errors.h"
 #include "rovbench/io/atomic_file.h"
 #include "rovbench/report/plot.h"
+
+// The CSV writers' shared helper is private to src/io; its error path is tested here directly.
+#include "../../src/io/csv_util.h"
 
 namespace rovbench {
 namespace {
@@ -254,6 +258,98 @@ TEST_F(ResultsTest, FailedWriterLeavesTargetAndNoTemp) {
   WriteResultCsv(MakeResult(), Path("keep.csv"));
   EXPECT_EQ(ReadResultCsv(Path("keep.csv")).samples(), kN);
   EXPECT_EQ(Listing(dir_), std::vector<std::string>{"keep.csv"});
+}
+
+// The common write path (atomic_file.h, and csvutil::WriteBytes under the CSV writers) on writes the
+// system refuses: IoError (exit status 1) "PATH: cannot write: REASON", no temporary left next to the
+// output or in the temporary directory, nothing there destroyed. The faults are ones the kernel
+// imposes on root too (the tests may run as root): /dev/full, sysfs, a directory in the file's place.
+TEST_F(ResultsTest, WriteFaultsAreIoErrorsNamingThePathAndTheReason) {
+  const std::string tag = std::to_string(::getpid());
+  auto io_error = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const IoError& e) {
+      return std::string(e.what());
+    } catch (const std::exception& e) {
+      return std::string("not an IoError: ") + e.what();
+    }
+    return std::string("no error");
+  };
+  auto temps = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+      n += e.path().filename().string().rfind("rovbench.full" + tag, 0) == 0 ? 1 : 0;
+    return n;
+  };
+  // A link to the full device: every writer meets ENOSPC; the link and the device stay.
+  const std::string full = Path("full" + tag + ".csv");
+  fs::create_symlink("/dev/full", full);
+  for (const std::string ext : {".csv", ".mat", ".txt"}) {
+    const std::string p = Path("full" + tag + ext);
+    if (ext != ".csv") fs::create_symlink("/dev/full", p);
+    const std::string e = io_error([&] {
+      if (ext == ".txt") {
+        WriteTextAtomically(p, std::string(100000, 'x'));
+      } else {
+        WriteResult(MakeResult(), p);
+      }
+    });
+    EXPECT_EQ(e, p + ": cannot write: No space left on device") << ext;
+    EXPECT_TRUE(fs::is_symlink(p));
+    EXPECT_EQ(fs::read_symlink(p), "/dev/full");
+  }
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  EXPECT_EQ(temps(), 0);
+  EXPECT_EQ(Listing(dir_).size(), 3u) << "only the three links";
+
+  // A directory in the file's place: EISDIR, the directory and its content untouched.
+  fs::create_directories(Path("d.csv/inside"));
+  EXPECT_EQ(io_error([&] { WriteResultCsv(MakeResult(), Path("d.csv")); }),
+            Path("d.csv") + ": cannot write: Is a directory");
+  EXPECT_TRUE(fs::is_directory(Path("d.csv/inside")));
+
+  // sysfs refuses to create files, even for root (EACCES; EROFS where it is mounted read-only).
+  const std::string sys = "/sys/rovbench_results_" + tag + ".csv";
+  const std::string e = io_error([&] { WriteResultCsv(MakeResult(), sys); });
+  EXPECT_TRUE(e == sys + ": cannot write: Permission denied" ||
+              e == sys + ": cannot write: Read-only file system")
+      << e;
+  EXPECT_FALSE(fs::exists(sys));
+
+  // A device that accepts writes is written, not replaced; a link to a file is written through.
+  WriteTextAtomically("/dev/null", "discarded");
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  WriteText("target.csv", "old");
+  fs::create_symlink(Path("target.csv"), Path("link.csv"));
+  WriteResultCsv(MakeResult(), Path("link.csv"));
+  EXPECT_TRUE(fs::is_symlink(Path("link.csv")));
+  EXPECT_EQ(ReadResultCsv(Path("target.csv")).samples(), kN);
+  for (const std::string& name : Listing(dir_)) EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
+}
+
+// The writers of a temporary (csvutil::WriteBytes under the CSV writers, WriteTextToTemporary under
+// the text ones) report a refused write as IoError naming the user's path, not the temporary: at
+// fopen (a missing directory), at fwrite or at fclose (the full device, where the flush fails).
+TEST_F(ResultsTest, TemporaryWritersReportTheSystemsReasonAsIoError) {
+  fmt::memory_buffer buf;
+  fmt::format_to(std::back_inserter(buf), "{}", std::string(200000, 'x'));
+  const std::string user = Path("run.csv");
+  auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const IoError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no IoError");
+  };
+  EXPECT_EQ(message([&] { csvutil::WriteBytes("/dev/full", user, buf); }),
+            user + ": cannot write: No space left on device");
+  EXPECT_EQ(message([&] { csvutil::WriteBytes(Path("none/t.tmp"), user, buf); }),
+            user + ": cannot write: No such file or directory");
+  EXPECT_EQ(message([&] { WriteTextToTemporary("/dev/full", user, "x"); }),
+            user + ": cannot write: No space left on device");
+  EXPECT_TRUE(Listing(dir_).empty());
 }
 
 TEST_F(ResultsTest, MalformedCsvErrorsNameFileAndLine) {

@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <set>
 #include <thread>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "rovbench/common/errors.h"
+#include "rovbench/study/journal.h"
 #include "test_util.h"
 
 namespace rovbench {
@@ -508,6 +511,132 @@ TEST(MonteCarlo, BadOptionsAreInputErrors) {
   o.uncertainty =
       UncertaintySpec{{{"linear_damping.r", Dist(DistributionKind::Uniform, SpreadKind::Relative, 0.3), ""}}};
   EXPECT_TRUE(Contains(ErrorOf([&] { RunMonteCarlo(o); }), "linear_damping.r: the centre is 0"));
+}
+
+// A stop request ends the study after the chunks that are running; the samples handed to the
+// checkpoint before it, given back as `completed`, make a study equal to the uninterrupted one bit
+// for bit, whatever the thread count and batching of either half.
+TEST(MonteCarlo, AStopRequestCancelsAndTheCheckpointResumesBitForBit) {
+  for (const long batch : {kBatchAuto, kBatchOff}) {
+    for (const int threads : {1, 2}) {
+      SCOPED_TRACE(::testing::Message() << "batch " << batch << ", " << threads << " threads");
+      // Fifty chunks or more, so that the workers are still busy when the stop comes.
+      MonteCarloOptions o = Short(2.0);
+      o.samples = 200;
+      o.batch = batch == kBatchAuto ? 4 : kBatchOff;
+      o.controllers = {Spec("pid-p"), Spec("backstepping")};
+      const MonteCarloResult full = RunMonteCarlo(o);
+
+      std::atomic<bool> stop{false};
+      std::vector<std::string> records;
+      MonteCarloOptions first = o;
+      first.threads = threads;
+      first.stop = &stop;
+      first.checkpoint = [&](const std::vector<const SampleResult*>& samples) {
+        records.push_back(EncodeSamples(samples));
+        if (records.size() == 2) stop = true;  // as a signal handler would, between two chunks
+      };
+      EXPECT_THROW(RunMonteCarlo(first), Cancelled);
+      ASSERT_GE(records.size(), 2u);
+      MonteCarloOptions second = o;
+      second.threads = 3 - threads;
+      for (const std::string& r : records)
+        for (SampleResult& sample : DecodeSamples(r, "test")) second.completed.push_back(std::move(sample));
+      ASSERT_LT(second.completed.size(), 200u) << "the stop came too late to test anything";
+      long ran = 0;
+      second.checkpoint = [&](const std::vector<const SampleResult*>& samples) {
+        ran += static_cast<long>(samples.size());
+      };
+      EXPECT_TRUE(SameResults(full, RunMonteCarlo(second)));
+      EXPECT_EQ(ran + static_cast<long>(second.completed.size()), 200) << "each sample ran once";
+    }
+  }
+}
+
+TEST(MonteCarlo, CompletedSamplesOfAnotherStudyAreRefused) {
+  MonteCarloOptions o = Short(1.0);
+  o.samples = 4;
+  const MonteCarloResult r = RunMonteCarlo(o, 0, 2);
+  MonteCarloOptions other = o;
+  other.seed = 2;  // the samples' seeds no longer match
+  other.completed = r.samples;
+  EXPECT_TRUE(
+      Contains(ErrorOf([&] { RunMonteCarlo(other); }), "completed sample 0: not a sample of this study"));
+  MonteCarloOptions twice = o;
+  twice.completed = {r.samples[0], r.samples[0]};
+  EXPECT_THROW(RunMonteCarlo(twice), InputError);
+  // A damaged record is bad input naming its source, never a crash.
+  const std::string rec = EncodeSamples({&r.samples[0]});
+  EXPECT_TRUE(Contains(ErrorOf([&] { DecodeSamples(rec.substr(0, rec.size() - 3), "j.bin"); }),
+                       "j.bin: damaged record"));
+}
+
+class JournalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("rovbench_journal_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Path() const { return (dir_ / "j.journal").string(); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(JournalTest, RecordsComeBackAndAnotherKeyIsRefusedNamingWhatDiffers) {
+  const JournalKey key = {{"--samples", "40"}, {"--seed", "1"}};
+  {
+    Journal j(Path(), key, false);
+    EXPECT_FALSE(j.resumed());
+    j.Append("first");
+    j.Append(std::string("with\0nul", 8));
+  }
+  EXPECT_EQ(CountJournalRecords(Path()), 2);
+  {
+    Journal j(Path(), key, true);
+    EXPECT_TRUE(j.resumed());
+    ASSERT_EQ(j.records().size(), 2u);
+    EXPECT_EQ(j.records()[0], "first");
+    EXPECT_EQ(j.records()[1], std::string("with\0nul", 8));
+  }
+  const std::string e = ErrorOf([&] { Journal(Path(), {{"--samples", "40"}, {"--seed", "2"}}, true); });
+  EXPECT_TRUE(Contains(e, "--seed: '1' in the journal, '2' now")) << e;
+  EXPECT_FALSE(Contains(e, "--samples")) << e;
+  EXPECT_TRUE(Contains(ErrorOf([&] {
+                         Journal(Path(), {{"--seed", "1"}}, true);
+                       }),
+                       "--samples: '40' in the journal, (not given) now"));
+  // Without --resume a fresh journal replaces the old one.
+  { Journal j(Path(), key, false); }
+  EXPECT_EQ(CountJournalRecords(Path()), 0);
+  // --resume without a journal starts one.
+  std::filesystem::remove(Path());
+  Journal fresh(Path(), key, true);
+  EXPECT_FALSE(fresh.resumed());
+  fresh.Remove();
+  EXPECT_FALSE(std::filesystem::exists(Path()));
+}
+
+// A record cut short (the process killed while appending) is dropped with what follows it, and the
+// next append continues after the last complete record.
+TEST_F(JournalTest, ARecordCutShortIsDropped) {
+  const JournalKey key = {{"k", "v"}};
+  {
+    Journal j(Path(), key, false);
+    j.Append("kept");
+    j.Append("cut short");
+  }
+  std::filesystem::resize_file(Path(), std::filesystem::file_size(Path()) - 3);
+  EXPECT_EQ(CountJournalRecords(Path()), 1);
+  {
+    Journal j(Path(), key, true);
+    ASSERT_EQ(j.records(), std::vector<std::string>{"kept"});
+    j.Append("next");
+  }
+  Journal j(Path(), key, true);
+  EXPECT_EQ(j.records(), (std::vector<std::string>{"kept", "next"}));
+  std::ofstream(Path(), std::ios::binary) << "not a journal";
+  EXPECT_TRUE(Contains(ErrorOf([&] { Journal(Path(), key, true); }), "not a rovbench journal"));
 }
 
 }  // namespace

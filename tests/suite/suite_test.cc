@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -164,6 +165,60 @@ TEST(RunSuite, ScoresFollowTheDefinitionAndDoNotDependOnThreads) {
   ASSERT_TRUE(r1.logs[0].baseline.has_value());
   // The baseline of a PID-P run is the same run.
   EXPECT_EQ(r1.logs[0].baseline->states, r1.logs[0].run.states);
+}
+
+// A stop request ends the suite after the running runs; the records handed to the checkpoint before
+// it, given back as `completed`, give the uninterrupted scorecard and logs bit for bit (timing aside).
+TEST(RunSuite, AStopRequestCancelsAndTheCheckpointResumesBitForBit) {
+  // Twenty more runs, so that the workers are still busy when the stop comes.
+  Suite suite = SmallSuite();
+  for (int k = 0; k < 10; ++k) {
+    SuiteScenario more = suite.scenarios[0];
+    more.name = "step" + std::to_string(k);
+    suite.scenarios.push_back(more);
+  }
+  ControllerSpec pid;
+  const ControllerIdentity id{"pid-p", "built-in", "pid-p", "tuned", {}, ""};
+  for (const bool batch : {true, false}) {
+    for (const int threads : {1, 2}) {
+      SCOPED_TRACE(::testing::Message() << "batch " << batch << ", " << threads << " threads");
+      SuiteRunOptions o;
+      o.batch = batch;
+      const SuiteResult full = RunSuite(suite, pid, id, o);
+      std::atomic<bool> stop{false};
+      SuiteRunOptions first = o;
+      first.threads = threads;
+      first.stop = &stop;
+      std::vector<std::string> records;
+      first.checkpoint = [&](const std::string& r) {
+        records.push_back(r);
+        stop = true;  // as a signal handler would, after the first batch of runs
+      };
+      EXPECT_THROW(RunSuite(suite, pid, id, first), Cancelled);
+      ASSERT_FALSE(records.empty());
+      SuiteRunOptions second = o;
+      second.threads = 3 - threads;
+      second.completed = records;
+      long calls = 0;
+      second.checkpoint = [&](const std::string&) { ++calls; };
+      const SuiteResult resumed = RunSuite(suite, pid, id, second);
+      EXPECT_GT(calls, 0) << "the first part must not have run everything";
+      EXPECT_EQ(ScorecardJson(full.scorecard), ScorecardJson(resumed.scorecard));
+      ASSERT_EQ(full.logs.size(), resumed.logs.size());
+      for (std::size_t i = 0; i < full.logs.size(); ++i) {
+        EXPECT_EQ(full.logs[i].run.states, resumed.logs[i].run.states) << i;
+        EXPECT_EQ(full.logs[i].run.commands, resumed.logs[i].run.commands) << i;
+        ASSERT_EQ(full.logs[i].more_samples.size(), resumed.logs[i].more_samples.size());
+        for (std::size_t k = 0; k < full.logs[i].more_samples.size(); ++k)
+          EXPECT_EQ(full.logs[i].more_samples[k].states, resumed.logs[i].more_samples[k].states) << i << k;
+        ASSERT_EQ(full.logs[i].baseline.has_value(), resumed.logs[i].baseline.has_value());
+      }
+    }
+  }
+  // A damaged record is bad input, not a crash.
+  SuiteRunOptions bad;
+  bad.completed = {"garbage"};
+  EXPECT_THROW(RunSuite(suite, pid, id, bad), InputError);
 }
 
 TEST(RunSuite, AFailingControllerIsAResultWithItsTime) {

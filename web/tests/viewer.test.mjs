@@ -389,8 +389,14 @@ test('live: the keyboard flies the ROV and the simulator outlives a page', { tim
     const s2 = await state();
     // Sway to starboard: east grows; > 2 cm asserted (sway has more drag and added mass than surge).
     assert.ok(s2.eta[1] - s1.eta[1] > 0.02, `y went from ${s1.eta[1]} to ${s2.eta[1]}`);
-    const pose = await page.evaluate(() => window.rovbench.pose());
-    assert.ok(Math.abs(pose[0] - s2.eta[0]) < 0.5, 'the drawn ROV follows the stream');
+    // The drawn ROV and the last streamed state, read in one evaluation (the stream moves on between
+    // two): the page poses the ROV on every state, so they agree to the replay test's 1e-4 m, far
+    // below the > 5 cm surge and > 2 cm sway above, which a drawing frozen anywhere earlier misses.
+    const { pose, latest } = await page.evaluate(() => ({ pose: window.rovbench.pose(), latest: window.rovbench.last() }));
+    for (let c = 0; c < 3; c++) {
+      assert.ok(Math.abs(pose[c] - latest.eta[c]) < 1e-4, `the drawn ROV follows the stream (${c}): drawn ${pose[c]}, state ${latest.eta[c]}`);
+    }
+    assert.ok(latest.eta[0] - s0.eta[0] > 0.05 && latest.eta[1] - s1.eta[1] > 0.02, 'still where the moves took it');
     await shot(page, 'live');
     assert.deepEqual(problems.pageErrors, []);
     assert.deepEqual(problems.consoleErrors, []);

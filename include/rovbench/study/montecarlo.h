@@ -12,6 +12,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -23,6 +24,7 @@
 #include "rovbench/sim/closed_loop.h"
 #include "rovbench/sim/control_scenario.h"
 #include "rovbench/sim/metrics.h"
+#include "rovbench/study/journal.h"
 #include "rovbench/study/uncertainty.h"
 
 namespace rovbench {
@@ -42,27 +44,6 @@ enum class ControllerDesign {
 /// closed loop (kBatchOff).
 inline constexpr long kBatchAuto = 0;
 inline constexpr long kBatchOff = -1;
-
-struct MonteCarloOptions {
-  long samples = 100;  ///< the study is samples 0 .. samples-1
-  /// Run on every sample, in this order; labels (ControllerLabel) must be distinct.
-  std::vector<ControllerSpec> controllers = {ControllerSpec{}};  // pid-p, tuned
-  int threads = 1;  ///< worker threads, >= 1 (the results do not depend on it)
-  /// Samples per batch on the batched closed loop (sim/batch_closed_loop.h; docs/batch.md): a lane
-  /// count >= 1, kBatchAuto (8 to 64 by the study's size) or kBatchOff (the scalar loop, one sample
-  /// at a time). Samples whose draw does not batch run on the scalar loop either way. The results do
-  /// not depend on the batch size; batched and scalar agree to the batched plant's agreement.
-  long batch = kBatchAuto;
-  std::uint64_t seed = 1;  ///< the study seed; sample i uses SampleSeed(seed, i)
-  AllocationMethod allocation = AllocationMethod::PseudoInverse;
-  VecX allocation_weights;                           ///< for the weighted inverse; empty means ones
-  Vehicle vehicle = BenchmarkVehicle();              ///< the nominal vehicle
-  ClosedLoopScenario scenario = BookTaskScenario();  ///< the nominal task and environment
-  /// What is uncertain. The thruster configuration is not: the harness applies the allocator's
-  /// delivered wrench to the plant, so allocator and plant must share T and f_T.
-  UncertaintySpec uncertainty = DefaultUncertainty();
-  ControllerDesign design = ControllerDesign::Nominal;
-};
 
 /// A recorded metric: the name is the column of samples.csv and summary.csv (the same names as
 /// `rovbench compare --format csv`).
@@ -125,9 +106,45 @@ struct MonteCarloResult {
   double wall_time_s = 0.0;                   ///< elapsed time (the one field that is not reproducible)
 };
 
+struct MonteCarloOptions {
+  long samples = 100;  ///< the study is samples 0 .. samples-1
+  /// Run on every sample, in this order; labels (ControllerLabel) must be distinct.
+  std::vector<ControllerSpec> controllers = {ControllerSpec{}};  // pid-p, tuned
+  int threads = 1;  ///< worker threads, >= 1 (the results do not depend on it)
+  /// Samples per batch on the batched closed loop (sim/batch_closed_loop.h; docs/batch.md): a lane
+  /// count >= 1, kBatchAuto (8 to 64 by the study's size) or kBatchOff (the scalar loop, one sample
+  /// at a time). Samples whose draw does not batch run on the scalar loop either way. The results do
+  /// not depend on the batch size; batched and scalar agree to the batched plant's agreement.
+  long batch = kBatchAuto;
+  std::uint64_t seed = 1;  ///< the study seed; sample i uses SampleSeed(seed, i)
+  AllocationMethod allocation = AllocationMethod::PseudoInverse;
+  VecX allocation_weights;                           ///< for the weighted inverse; empty means ones
+  Vehicle vehicle = BenchmarkVehicle();              ///< the nominal vehicle
+  ClosedLoopScenario scenario = BookTaskScenario();  ///< the nominal task and environment
+  /// What is uncertain. The thruster configuration is not: the harness applies the allocator's
+  /// delivered wrench to the plant, so allocator and plant must share T and f_T.
+  UncertaintySpec uncertainty = DefaultUncertainty();
+  ControllerDesign design = ControllerDesign::Nominal;
+
+  // Interrupting and resuming (docs/montecarlo.md#interrupting-and-resuming). None of these changes
+  // a sample's result: a resumed study equals the uninterrupted one bit for bit.
+  /// When *stop becomes true (a signal handler's flag), no further chunk of samples starts, chunks
+  /// that complete afterwards are abandoned (a signal may have reached an external controller's
+  /// process too), and RunMonteCarlo throws Cancelled once the running ones returned.
+  const std::atomic<bool>* stop = nullptr;
+  /// Samples already run (read back from a checkpoint): copied into the result and not run again.
+  /// Each must be in the range run, once, with its SampleSeed and as many outcomes as controllers.
+  std::vector<SampleResult> completed;
+  /// Called on the calling thread, never concurrently, with the samples of each chunk as it
+  /// completes, before the progress callback; a checkpoint appends them to its journal. It may
+  /// throw (an IoError of the journal) to stop the run.
+  std::function<void(const std::vector<const SampleResult*>& samples)> checkpoint;
+};
+
 /// Called on the calling thread only, never concurrently, after each completed sample with the
-/// number done in this call and the number it runs. It may throw to cancel the run: the workers stop
-/// after their current sample and the exception propagates out of RunMonteCarlo.
+/// number done (MonteCarloOptions::completed included) and the number in the range run. It may throw to
+/// cancel the run: the workers stop after their current sample and the exception propagates out of
+/// RunMonteCarlo.
 using MonteCarloProgress = std::function<void(long done, long total)>;
 
 /// Checks the options without running anything: InputError for samples < 1, threads < 1, no
@@ -145,6 +162,11 @@ MonteCarloResult RunMonteCarlo(const MonteCarloOptions& options, long first, lon
                                const MonteCarloProgress& progress = {});
 /// The whole study [0, options.samples).
 MonteCarloResult RunMonteCarlo(const MonteCarloOptions& options, const MonteCarloProgress& progress = {});
+
+/// The samples as a journal record (study/journal.h), bit for bit, and back. DecodeSamples throws
+/// InputError naming `source` for a damaged record.
+std::string EncodeSamples(const std::vector<const SampleResult*>& samples);
+std::vector<SampleResult> DecodeSamples(const std::string& record, const std::string& source);
 
 /// Joins results of consecutive ranges of one study (same controllers and parameters) into one:
 /// InputError when they do not fit together. wall_time_s is the sum.

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -25,6 +26,7 @@
 #include "rovbench/control/factory.h"
 #include "rovbench/sim/closed_loop.h"
 #include "rovbench/sim/control_scenario.h"
+#include "rovbench/study/journal.h"
 #include "rovbench/study/uncertainty.h"
 
 namespace rovbench {
@@ -197,12 +199,27 @@ struct SuiteRunOptions {
   double log_period_s = 0.1;
   /// Called on the calling thread after each finished run with (done, total); may throw to cancel.
   std::function<void(long done, long total)> progress;
+
+  // Interrupting and resuming (docs/suite.md#interrupting-and-resuming). None of these changes a
+  // run's result: a resumed suite's scorecard, report and logs equal the uninterrupted run's.
+  /// When *stop becomes true (a signal handler's flag), no further run starts, runs that end
+  /// afterwards are abandoned (the signal may have reached an external controller's process), and
+  /// RunSuite throws Cancelled once the running ones returned.
+  const std::atomic<bool>* stop = nullptr;
+  /// Records handed to `checkpoint` by an earlier, interrupted run of the same suite and options:
+  /// their runs are not run again.
+  std::vector<std::string> completed;
+  /// Called on the calling thread, never concurrently, with a record of each batch of runs as it
+  /// completes (a family's batch, or one run, with its result and kept log, bit for bit), before
+  /// `progress`; a checkpoint appends it to its journal (study/journal.h). It may throw to stop.
+  std::function<void(const std::string& record)> checkpoint;
 };
 
 /// Runs `controller` on every scenario of `suite` and scores it. A controller's failure (RunError:
 /// a non-finite output, a process that died, a Python exception; InputError while building it) is
 /// recorded as that run's failure and the others go on; it never escapes. InputError for an invalid
-/// suite or options.
+/// suite or options, or a `completed` record that is damaged or names a run the suite lacks;
+/// Cancelled when options.stop ended the run early.
 SuiteResult RunSuite(const Suite& suite, const ControllerSpec& controller, const ControllerIdentity& identity,
                      const SuiteRunOptions& options = {});
 
