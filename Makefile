@@ -2,9 +2,11 @@
 JOBS ?= 2
 BUILD := build/release
 BENCH_ARGS ?=
+LOAD_ARGS ?=
+SOAK_ARGS ?=
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps build demo test bench bench-dask asan tsan fuzz format clean
+.PHONY: all deps build demo test bench bench-dask load soak asan tsan fuzz format clean
 
 all: build
 
@@ -23,6 +25,14 @@ test: build
 
 bench: build
 	$(BUILD)/benchmarks/rovbench_bench $(BENCH_ARGS)
+
+# `rovbench live` under 500 connections, a never-finished request, a WebSocket flooder and a reader
+# that never reads, with a well-behaved client's rate and latency and the server's RSS; and one hour
+# of simulated time at 100x with a client attached (docs/reliability.md).
+load: build
+	$(BUILD)/benchmarks/server_load load --rovbench $(BUILD)/rovbench $(LOAD_ARGS)
+soak: build
+	$(BUILD)/benchmarks/server_load soak --rovbench $(BUILD)/rovbench $(SOAK_ARGS)
 
 # Monte Carlo throughput on a local Dask cluster against threads (docs/montecarlo.md).
 bench-dask: build

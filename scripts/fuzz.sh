@@ -16,7 +16,7 @@ shift 2
 root=$(cd "$(dirname "$0")/.." && pwd)
 meta="$build/tests/fuzz"
 [ -f "$meta/targets.txt" ] || { echo "fuzz.sh: $meta/targets.txt missing: build with the asan preset" >&2; exit 2; }
-if [ $# -gt 0 ]; then targets=("$@"); else IFS=';' read -r -a targets < "$meta/targets.txt"; fi
+if [ $# -gt 0 ]; then targets=("$@"); else IFS=';' read -r -a targets < "$meta/targets.txt" || true; fi  # the file has no final newline
 work="$build/fuzz"
 mkdir -p "$work/logs"
 parallel=${FUZZ_PARALLEL:-1}
@@ -26,7 +26,7 @@ run_one() {
   local corpus="$work/corpus/$t" findings="$work/findings/$t/"
   mkdir -p "$corpus" "$findings"
   local seeds
-  IFS=';' read -r -a seeds < "$meta/$t.seeds"
+  IFS=';' read -r -a seeds < "$meta/$t.seeds" || true
   local existing=()
   for d in "${seeds[@]}"; do [ -d "$d" ] && existing+=("$d"); done
   # The working corpus first: libFuzzer writes what it finds into the first folder only.
@@ -51,18 +51,19 @@ wait
 
 found=0
 {
-  echo "| target | seconds | executions | exec/s | coverage (edges) | features | corpus | findings |"
-  echo "|---|---:|---:|---:|---:|---:|---:|---:|"
+  echo "| target | seconds | executions | exec/s | coverage (edges) | features | corpus | peak RSS (MB) | findings |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|"
   for t in "${targets[@]}"; do
     log="$work/logs/$t.log"
-    execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | awk '{print $2}' | tail -1)
-    rate=$(grep -o 'stat::average_exec_per_sec: [0-9]*' "$log" | awk '{print $2}' | tail -1)
+    execs=$(grep -oE 'stat::number_of_executed_units: +[0-9]+' "$log" | awk '{print $2}' | tail -1)
+    rate=$(grep -oE 'stat::average_exec_per_sec: +[0-9]+' "$log" | awk '{print $2}' | tail -1)
     cov=$(grep -o 'cov: [0-9]*' "$log" | awk '{print $2}' | tail -1)
     ft=$(grep -o 'ft: [0-9]*' "$log" | awk '{print $2}' | tail -1)
+    rss=$(grep -oE 'stat::peak_rss_mb: +[0-9]+' "$log" | awk '{print $2}' | tail -1)
     n_corpus=$(find "$work/corpus/$t" -type f | wc -l)
     n_found=$(find "$work/findings/$t" -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)
     [ "$n_found" -gt 0 ] && found=1
-    echo "| $t | $seconds | ${execs:-?} | ${rate:-?} | ${cov:-?} | ${ft:-?} | $n_corpus | $n_found |"
+    echo "| $t | $seconds | ${execs:-?} | ${rate:-?} | ${cov:-?} | ${ft:-?} | $n_corpus | ${rss:-?} | $n_found |"
   done
 } | tee "$work/report.md"
 if [ "$found" -ne 0 ]; then

@@ -97,7 +97,12 @@ rovbench_test(test_study
   study/montecarlo_test.cc
 )
 rovbench_test(test_suite suite/suite_test.cc)
-rovbench_test(test_learn learn/batch_simulator_test.cc)
+# Not under clang 14's AddressSanitizer: its runtime aborts at start-up in this one executable
+# ("CHECK failed: asan_posix.cpp:124 tsd_key_inited", while looking up __isoc99_printf with glibc
+# 2.36, before main), so no test of it could run. make test and make tsan run it.
+if(NOT (ROVBENCH_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang"))
+  rovbench_test(test_learn learn/batch_simulator_test.cc)
+endif()
 # The bridge layer: controllers in child processes (exec protocol) and a C++ plugin, built as a
 # MODULE the way a user builds one out of tree.
 add_library(rovbench_test_plugin MODULE bridge/test_plugin.cc)
@@ -113,6 +118,7 @@ rovbench_test(test_app
 )
 rovbench_test(test_web
   web/server_test.cc
+  web/server_limits_test.cc
   web/viewer_data_test.cc
   web/live_protocol_test.cc
 )
@@ -163,9 +169,13 @@ set_tests_properties(plant_effects_script PROPERTIES TIMEOUT 300 ENVIRONMENT "MP
 
 # docs/leaderboard.md is what scripts/leaderboard.sh writes from real runs now: scores are
 # deterministic, so the page must match byte for byte (a changed suite or controller regenerates it).
-add_test(NAME leaderboard_script
-  COMMAND ${CMAKE_COMMAND} -E env bash -c "d=$(mktemp -d) && trap 'rm -rf $d' EXIT && ${PROJECT_SOURCE_DIR}/scripts/leaderboard.sh $<TARGET_FILE:rovbench> $d/runs $d/leaderboard.md 2>/dev/null && diff -u ${PROJECT_SOURCE_DIR}/docs/leaderboard.md $d/leaderboard.md")
-set_tests_properties(leaderboard_script PROPERTIES TIMEOUT 600)
+# It runs the whole suite for every controller: release builds only (under the sanitizers it takes an
+# hour, and clang's rounding is not the release build's, whose page this is).
+if(NOT ROVBENCH_SANITIZE AND NOT ROVBENCH_TSAN)
+  add_test(NAME leaderboard_script
+    COMMAND ${CMAKE_COMMAND} -E env bash -c "d=$(mktemp -d) && trap 'rm -rf $d' EXIT && ${PROJECT_SOURCE_DIR}/scripts/leaderboard.sh $<TARGET_FILE:rovbench> $d/runs $d/leaderboard.md 2>/dev/null && diff -u ${PROJECT_SOURCE_DIR}/docs/leaderboard.md $d/leaderboard.md")
+  set_tests_properties(leaderboard_script PROPERTIES TIMEOUT 600)
+endif()
 
 # The batched plant's AVX2/AVX-512 kernels leave no vector code in what they share with the SSE2 one.
 add_test(NAME batch_kernels_portable

@@ -118,6 +118,7 @@ int Run(const LiveFlags& f) {
     Clock::time_point anchor_wall{};
     double anchor_sim = 0.0;
     Clock::time_point last_broadcast{};
+    bool done = false;
     while (!stop) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
       const Clock::time_point now = Clock::now();
@@ -137,8 +138,11 @@ int Run(const LiveFlags& f) {
             anchor_sim = shared.sim->time();
             behind = 0.0;
           }
+          double ask = std::max(0.0, behind);
+          // Not a step past --duration: the loop goes on until the main thread has seen Interrupt.
+          if (stop_at_duration) ask = std::min(ask, std::max(0.0, sc.duration_s - shared.sim->time()));
           try {
-            shared.sim->Advance(std::max(0.0, behind));
+            shared.sim->Advance(ask);
           } catch (const RunError& e) {
             shared.failed = true;
             const std::string why =
@@ -146,14 +150,19 @@ int Run(const LiveFlags& f) {
             fmt::print(stderr, "rovbench: {}\n", why);
             server.Broadcast(web::LiveErrorJson(why));
           }
-          if (stop_at_duration && shared.sim->time() >= sc.duration_s) server.Interrupt();
+          // Half a period's slack: the time is a sum of periods, which round-off may leave just short.
+          if (stop_at_duration && shared.sim->time() >= sc.duration_s - 0.5 * sc.control_period_s) {
+            server.Interrupt();
+            done = true;
+          }
         }
-        if (std::chrono::duration<double>(now - last_broadcast).count() >= kBroadcastPeriodS) {
+        if (done || std::chrono::duration<double>(now - last_broadcast).count() >= kBroadcastPeriodS) {
           state = web::LiveStateJson(*shared.sim);
           last_broadcast = now;
         }
       }
-      if (!state.empty()) server.Broadcast(std::move(state));
+      if (!state.empty()) server.Broadcast(std::move(state));  // at the end, the last state
+      if (done) break;
     }
   });
   server.Wait(true);

@@ -26,7 +26,8 @@ struct ViewFlags {
 };
 
 // The page asks for the result each time it loads, so a run written again (or a file fixed) shows
-// on reload; the JSON is kept while the file's size and time stamp stay the same.
+// on reload; the JSON is kept while the file's size and time stamp stay the same, and shared by the
+// answers (a run's JSON can be megabytes; many connections fetching it hold one copy).
 class ResultCache {
  public:
   ResultCache(std::string path, Vehicle vehicle, std::vector<Vec6> targets)
@@ -41,9 +42,9 @@ class ResultCache {
     try {
       web::ViewerRun run = web::LoadViewerRun(path_);
       if (!targets_.empty()) run.targets = targets_;
-      cached_ = web::HttpResponse{200, "application/json", web::ViewerRunJson(run, vehicle_)};
+      cached_ = Shared(200, web::ViewerRunJson(run, vehicle_));
     } catch (const InputError& e) {
-      cached_ = web::HttpResponse{422, "application/json", nlohmann::json{{"error", e.what()}}.dump()};
+      cached_ = Shared(422, nlohmann::json{{"error", e.what()}}.dump());
     }
     valid_ = !ec;
     stamp_ = stamp;
@@ -52,6 +53,11 @@ class ResultCache {
   }
 
  private:
+  static web::HttpResponse Shared(int status, std::string json) {
+    return web::HttpResponse{status, "application/json", "",
+                             std::make_shared<const std::string>(std::move(json))};
+  }
+
   std::string path_;
   Vehicle vehicle_;
   std::vector<Vec6> targets_;
@@ -77,7 +83,7 @@ int Run(const ViewFlags& f) {
   auto cache = std::make_shared<ResultCache>(f.result, vehicle, targets);
   if (const web::HttpResponse first = cache->Get(); first.status != 200) {
     fmt::print(stderr, "rovbench: warning: {}; the page shows this error until the file is fixed\n",
-               nlohmann::json::parse(first.body)["error"].get<std::string>());
+               nlohmann::json::parse(*first.shared_body)["error"].get<std::string>());
   }
   web::Server server(web::ServerOptions{.port = f.port, .web_dir = WebDir()});
   const std::string title =

@@ -260,6 +260,7 @@ std::string RecordReader::Str() {
 }
 
 void RecordReader::Doubles(double* v, std::size_t n) {
+  if (n == 0) return;  // an empty matrix has no storage: memcpy must not see its null pointer
   if ((bytes_.size() - pos_) / sizeof(double) < n) Fail();
   std::memcpy(v, bytes_.data() + pos_, n * sizeof(double));
   pos_ += n * sizeof(double);

@@ -5,13 +5,16 @@
 // Boost 1.74's asio/awaitable.hpp uses std::exchange without including <utility>.
 #include <utility>
 
+#include <algorithm>
 #include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -33,14 +36,28 @@ using tcp = asio::ip::tcp;
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
 // A slow page must not hold the simulator back: beyond this many queued messages a client loses
 // its oldest unsent ones (states are superseded by the next anyway).
 constexpr std::size_t kMaxQueuedMessages = 16;
+// An HTTP request is at most 16 kB of header and 16 kB of body; the read buffer may hold a little
+// more (the start of a pipelined request), but no more than this, so a connection's memory is bounded.
+constexpr std::size_t kHttpFieldLimit = 16 * 1024;
+constexpr std::size_t kHttpBufferLimit = 3 * kHttpFieldLimit;
 
 struct Asset {
   std::string content_type;
-  std::string body;
+  // Shared with the answers being written, so that many connections fetching the page's largest
+  // bundle hold one copy of it, not one each.
+  std::shared_ptr<const std::string> body;
 };
+
+// Clamped so that a huge timeout (an option of 1e300 s, meaning "never") does not overflow the clock.
+std::chrono::steady_clock::duration Seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(std::min(s, 1e9)));
+}
 
 int HexDigit(char c) {
   if (c >= '0' && c <= '9') return c - '0';
@@ -68,7 +85,7 @@ std::map<std::string, Asset> LoadAssets(const std::string& web_dir) {
     body << in.rdbuf();
     if (!in && !in.eof()) throw InputError(fmt::format("{}: cannot read", it->path().string()));
     const std::string key = "/" + fs::relative(it->path(), web_dir).generic_string();
-    assets[key] = Asset{ContentTypeFor(key), body.str()};
+    assets[key] = Asset{ContentTypeFor(key), std::make_shared<const std::string>(body.str())};
   }
   if (ec) throw InputError(fmt::format("{}: cannot list the viewer's page: {}", web_dir, ec.message()));
   return assets;
@@ -135,7 +152,10 @@ struct Server::Impl {
   ServerOptions options;
   asio::io_context ioc{1};
   tcp::acceptor acceptor{ioc};
+  asio::steady_timer accept_retry{ioc};
   int port = 0;
+  std::string policy;   // Content-Security-Policy, which names the port
+  std::string refusal;  // the whole answer to a connection past max_connections
   std::map<std::string, Asset> assets;
   std::map<std::string, std::function<HttpResponse()>> routes;
   MessageHandler on_message;
@@ -144,6 +164,7 @@ struct Server::Impl {
   std::set<std::shared_ptr<Session>> sessions;
   std::set<WsSession*> websockets;
   std::atomic<std::size_t> client_count{0};
+  std::atomic<std::size_t> connection_count{0};
   std::atomic<bool> stopping{false};
   std::thread thread;
   std::mutex wait_mutex;
@@ -160,13 +181,22 @@ struct Server::Impl {
     return origin.empty() || origin == fmt::format("http://127.0.0.1:{}", port) ||
            origin == fmt::format("http://localhost:{}", port);
   }
-  std::string SecurityPolicy() const {
-    return fmt::format(
-        "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data: "
-        "blob:; "
-        "connect-src 'self' ws://127.0.0.1:{0} ws://localhost:{0}; object-src 'none'; base-uri 'none'; "
-        "frame-ancestors 'none'",
-        port);
+  // The headers of every answer, refusals and the WebSocket handshake's included.
+  template <class Message>
+  void SetCommonHeaders(Message& res) const {
+    res.set(http::field::server, "rovbench");
+    res.set(http::field::cache_control, "no-store");
+    res.set("X-Content-Type-Options", "nosniff");
+    res.set("Referrer-Policy", "no-referrer");
+    res.set("Content-Security-Policy", policy);
+  }
+  void Add(std::shared_ptr<Session> session) {
+    sessions.insert(std::move(session));
+    connection_count = sessions.size();
+  }
+  void Remove(const std::shared_ptr<Session>& session) {
+    sessions.erase(session);
+    connection_count = sessions.size();
   }
   void RequestStop() {
     {
@@ -176,21 +206,29 @@ struct Server::Impl {
     wait_cv.notify_all();
   }
   void DoAccept();
+  void Refuse(tcp::socket socket) const;
 };
 
 class WsSession : public Session, public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(tcp::socket socket, Server::Impl* server) : ws_(std::move(socket)), server_(server) {}
+  WsSession(tcp::socket socket, Server::Impl* server)
+      : ws_(std::move(socket)),
+        server_(server),
+        send_timer_(server->ioc),
+        burst_(std::max(1.0, server->options.max_messages_per_second)),
+        tokens_(burst_),
+        refilled_(Clock::now()) {}
 
   void Run(http::request<http::string_body> request) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.set_option(websocket::stream_base::decorator(
-        [](websocket::response_type& res) { res.set(http::field::server, "rovbench"); }));
+        [server = server_](websocket::response_type& res) { server->SetCommonHeaders(res); }));
     ws_.read_message_max(server_->options.max_message_bytes);
     ws_.async_accept(request, [self = shared_from_this()](beast::error_code ec) { self->OnAccept(ec); });
   }
 
   void Send(std::shared_ptr<const std::string> message) {
+    if (finished_) return;
     if (queue_.size() >= kMaxQueuedMessages) queue_.erase(queue_.begin() + 1);  // front is being written
     queue_.push_back(std::move(message));
     if (queue_.size() == 1) DoWrite();
@@ -199,6 +237,8 @@ class WsSession : public Session, public std::enable_shared_from_this<WsSession>
   void Close() override {
     beast::error_code ignored;
     beast::get_lowest_layer(ws_).socket().close(ignored);
+    // A pending send timer would keep the session, and at Stop the server thread, alive until it fired.
+    send_timer_.cancel();
   }
 
  private:
@@ -213,40 +253,77 @@ class WsSession : public Session, public std::enable_shared_from_this<WsSession>
     ws_.async_read(buffer_,
                    [self = shared_from_this()](beast::error_code ec, std::size_t) { self->OnRead(ec); });
   }
+  // A token bucket: max_messages_per_second tokens a second, holding at most a second's worth, so
+  // a page's bursts (a key pressed with the repeat due) pass while a flood is cut to the rate.
+  bool Admit(Clock::time_point now) {
+    const double rate = server_->options.max_messages_per_second;
+    tokens_ = std::min(burst_, tokens_ + rate * std::chrono::duration<double>(now - refilled_).count());
+    refilled_ = now;
+    if (tokens_ < 1.0) return false;
+    tokens_ -= 1.0;
+    return true;
+  }
   void OnRead(beast::error_code ec) {
     if (ec) return Finish();
-    const std::string text = beast::buffers_to_string(buffer_.data());
-    buffer_.consume(buffer_.size());
+    const Clock::time_point now = Clock::now();
     std::optional<std::string> reply;
-    if (!ws_.got_text()) {
+    if (!Admit(now)) {
+      // Dropped unread. One notice a second at most, so that a flood does not become a flood of
+      // replies (which the flooder, not reading, would leave queued anyway).
+      if (!told_ || now - told_at_ >= std::chrono::seconds(1)) {
+        reply = fmt::format(
+            R"({{"type":"error","message":"too many messages: more than {:g} a second; the excess is dropped"}})",
+            server_->options.max_messages_per_second);
+        told_ = true;
+        told_at_ = now;
+      }
+    } else if (!ws_.got_text()) {
       reply = R"({"type":"error","message":"binary messages are not understood; send JSON text"})";
     } else if (server_->on_message) {
-      reply = server_->on_message(text);
+      reply = server_->on_message(beast::buffers_to_string(buffer_.data()));
     }
+    buffer_.consume(buffer_.size());
     if (reply) Send(std::make_shared<const std::string>(std::move(*reply)));
     DoRead();
   }
   void DoWrite() {
     ws_.text(true);
+    const std::uint64_t write = ++writes_;
+    send_timer_.expires_after(Seconds(server_->options.send_timeout_s));
+    send_timer_.async_wait([self = shared_from_this(), write](beast::error_code ec) {
+      // The same write still pending: the client has not taken one message in send_timeout_s.
+      if (!ec && write == self->writes_ && !self->queue_.empty()) self->Finish();
+    });
     ws_.async_write(asio::buffer(*queue_.front()),
                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->OnWrite(ec); });
   }
   void OnWrite(beast::error_code ec) {
     if (ec) return Finish();
     queue_.pop_front();
-    if (!queue_.empty()) DoWrite();
+    if (!queue_.empty()) return DoWrite();
+    send_timer_.cancel();
   }
   void Finish() {
+    if (finished_) return;  // both a read and a write may fail on the same close
+    finished_ = true;
     Close();
     server_->websockets.erase(this);
     server_->client_count = server_->websockets.size();
-    server_->sessions.erase(shared_from_this());
+    server_->Remove(shared_from_this());
   }
 
   websocket::stream<beast::tcp_stream> ws_;
   Server::Impl* server_;
   beast::flat_buffer buffer_;
   std::deque<std::shared_ptr<const std::string>> queue_;
+  asio::steady_timer send_timer_;
+  std::uint64_t writes_ = 0;
+  bool finished_ = false;
+  const double burst_;
+  double tokens_;
+  Clock::time_point refilled_;
+  bool told_ = false;
+  Clock::time_point told_at_{};
 };
 
 class HttpSession : public Session, public std::enable_shared_from_this<HttpSession> {
@@ -263,9 +340,11 @@ class HttpSession : public Session, public std::enable_shared_from_this<HttpSess
   void DoRead() {
     if (server_->stopping) return Finish();
     parser_.emplace();
-    parser_->header_limit(16 * 1024);
-    parser_->body_limit(16 * 1024);
-    stream_.expires_after(std::chrono::seconds(30));
+    parser_->header_limit(kHttpFieldLimit);
+    parser_->body_limit(kHttpFieldLimit);
+    // Counted from here, so an idle keep-alive connection and one that trickles its request in (or
+    // never finishes it) are closed alike.
+    stream_.expires_after(Seconds(server_->options.request_timeout_s));
     http::async_read(stream_, buffer_, *parser_,
                      [self = shared_from_this()](beast::error_code ec, std::size_t) { self->OnRead(ec); });
   }
@@ -275,28 +354,27 @@ class HttpSession : public Session, public std::enable_shared_from_this<HttpSess
     http::request<http::string_body> req = parser_->release();
     if (websocket::is_upgrade(req)) return Upgrade(std::move(req));
     HttpResponse r = Answer(req);
-    auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(r.status),
-                                                                   req.version());
-    res->set(http::field::server, "rovbench");
+    const auto body = r.shared_body ? r.shared_body : std::make_shared<const std::string>(std::move(r.body));
+    // The answer points into `body`, which the write's handler keeps alive: an asset or a route's
+    // shared answer is sent without a copy per connection.
+    auto res = std::make_shared<http::response<http::span_body<const char>>>(
+        static_cast<http::status>(r.status), req.version());
+    server_->SetCommonHeaders(*res);
     res->set(http::field::content_type, r.content_type);
-    res->set(http::field::cache_control, "no-store");
-    res->set("X-Content-Type-Options", "nosniff");
-    res->set("Referrer-Policy", "no-referrer");
-    res->set("Content-Security-Policy", server_->SecurityPolicy());
     res->keep_alive(req.keep_alive());
-    const std::size_t length = r.body.size();
-    if (req.method() != http::verb::head) res->body() = std::move(r.body);
+    if (req.method() != http::verb::head) res->body() = {body->data(), body->size()};
     res->prepare_payload();
-    if (req.method() == http::verb::head) res->content_length(length);
-    stream_.expires_after(std::chrono::seconds(30));
-    http::async_write(stream_, *res, [self = shared_from_this(), res](beast::error_code wec, std::size_t) {
-      if (wec || !res->keep_alive()) {
-        beast::error_code ignored;
-        self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
-        return self->Finish();
-      }
-      self->DoRead();
-    });
+    if (req.method() == http::verb::head) res->content_length(body->size());
+    stream_.expires_after(Seconds(server_->options.request_timeout_s));
+    http::async_write(stream_, *res,
+                      [self = shared_from_this(), res, body](beast::error_code wec, std::size_t) {
+                        if (wec || !res->keep_alive()) {
+                          beast::error_code ignored;
+                          self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+                          return self->Finish();
+                        }
+                        self->DoRead();
+                      });
   }
 
   HttpResponse Answer(const http::request<http::string_body>& req) const {
@@ -319,7 +397,7 @@ class HttpSession : public Session, public std::enable_shared_from_this<HttpSess
     }
     const auto asset = server_->assets.find(*path == "/" ? std::string("/index.html") : *path);
     if (asset == server_->assets.end()) return text(404, "not found");
-    return HttpResponse{200, asset->second.content_type, asset->second.body};
+    return HttpResponse{200, asset->second.content_type, "", asset->second.body};
   }
 
   void Upgrade(http::request<http::string_body> req) {
@@ -338,6 +416,7 @@ class HttpSession : public Session, public std::enable_shared_from_this<HttpSess
     if (status != 0) {
       auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(status),
                                                                      req.version());
+      server_->SetCommonHeaders(*res);
       res->set(http::field::content_type, "text/plain; charset=utf-8");
       res->body() = why + "\n";
       res->keep_alive(false);
@@ -351,25 +430,51 @@ class HttpSession : public Session, public std::enable_shared_from_this<HttpSess
     }
     stream_.expires_never();  // the WebSocket stream keeps its own timeouts
     auto ws = std::make_shared<WsSession>(stream_.release_socket(), server_);
-    server_->sessions.insert(ws);
+    server_->Add(ws);
     ws->Run(std::move(req));
     Finish();
   }
 
-  void Finish() { server_->sessions.erase(shared_from_this()); }
+  void Finish() { server_->Remove(shared_from_this()); }
 
   beast::tcp_stream stream_;
   Server::Impl* server_;
-  beast::flat_buffer buffer_;
+  beast::flat_buffer buffer_{kHttpBufferLimit};
   std::optional<http::request_parser<http::string_body>> parser_;
 };
+
+// Past max_connections a connection costs nothing beyond this call: the answer goes out in one
+// non-blocking write (a fresh socket's buffer takes it whole) and the socket is closed, nothing read.
+// A client that had already sent its request may see a reset instead of the 503.
+void Server::Impl::Refuse(tcp::socket socket) const {
+  beast::error_code ignored;
+  socket.non_blocking(true, ignored);
+  socket.write_some(asio::buffer(refusal), ignored);
+  socket.shutdown(tcp::socket::shutdown_send, ignored);
+  socket.close(ignored);
+}
 
 void Server::Impl::DoAccept() {
   acceptor.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (stopping) return;
-    if (!ec) {
+    if (ec) {
+      // Out of file descriptors, say: accepting again at once would spin, and the pending
+      // connection stays in the backlog until then.
+      accept_retry.expires_after(std::chrono::milliseconds(100));
+      accept_retry.async_wait([this](beast::error_code wec) {
+        if (!wec && !stopping) DoAccept();
+      });
+      return;
+    }
+    if (sessions.size() >= options.max_connections) {
+      Refuse(std::move(socket));
+    } else {
+      // States are small and timely: without this, Nagle's algorithm holds one back behind the
+      // client's delayed acknowledgement of the last (up to 40 ms on Linux).
+      beast::error_code ignored;
+      socket.set_option(tcp::no_delay(true), ignored);
       auto session = std::make_shared<HttpSession>(std::move(socket), this);
-      sessions.insert(session);
+      Add(session);
       session->Run();
     }
     DoAccept();
@@ -380,6 +485,13 @@ Server::Server(const ServerOptions& options) : impl_(std::make_shared<Impl>()) {
   if (options.port < 0 || options.port > 65535) {
     throw InputError(
         fmt::format("--port: {} is not a TCP port (0 to 65535; 0 picks a free one)", options.port));
+  }
+  if (options.max_connections == 0) throw InputError("server option max_connections: must be at least 1");
+  for (const auto& [name, value] : {std::pair{"request_timeout_s", options.request_timeout_s},
+                                    std::pair{"max_messages_per_second", options.max_messages_per_second},
+                                    std::pair{"send_timeout_s", options.send_timeout_s}}) {
+    if (!(value > 0.0) || !std::isfinite(value))
+      throw InputError(fmt::format("server option {}: {} must be positive and finite", name, value));
   }
   impl_->options = options;
   impl_->assets = LoadAssets(options.web_dir);
@@ -392,6 +504,20 @@ Server::Server(const ServerOptions& options) : impl_(std::make_shared<Impl>()) {
   if (!ec) impl_->acceptor.listen(asio::socket_base::max_listen_connections, ec);
   if (ec) throw RunError(fmt::format("cannot listen on 127.0.0.1:{}: {}", options.port, ec.message()));
   impl_->port = impl_->acceptor.local_endpoint().port();
+  impl_->policy = fmt::format(
+      "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data: "
+      "blob:; connect-src 'self' ws://127.0.0.1:{0} ws://localhost:{0}; object-src 'none'; base-uri "
+      "'none'; frame-ancestors 'none'",
+      impl_->port);
+  http::response<http::string_body> refusal{http::status::service_unavailable, 11};
+  impl_->SetCommonHeaders(refusal);
+  refusal.set(http::field::content_type, "text/plain; charset=utf-8");
+  refusal.body() = "too many connections\n";
+  refusal.keep_alive(false);
+  refusal.prepare_payload();
+  std::ostringstream text;
+  text << refusal;
+  impl_->refusal = text.str();
 }
 
 Server::~Server() { Stop(); }
@@ -442,6 +568,7 @@ void Server::Stop() {
     asio::post(impl_->ioc, [impl = impl_.get()] {
       beast::error_code ignored;
       impl->acceptor.close(ignored);
+      impl->accept_retry.cancel();
       if (impl->signals) impl->signals->cancel(ignored);
       const auto sessions = impl->sessions;
       for (const auto& s : sessions) s->Close();
@@ -453,5 +580,6 @@ void Server::Stop() {
 int Server::port() const { return impl_->port; }
 std::string Server::url() const { return fmt::format("http://127.0.0.1:{}/", impl_->port); }
 std::size_t Server::clients() const { return impl_->client_count; }
+std::size_t Server::connections() const { return impl_->connection_count; }
 
 }  // namespace rovbench::web

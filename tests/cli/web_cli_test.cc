@@ -7,14 +7,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-// Boost 1.74's asio/awaitable.hpp uses std::exchange without including <utility>.
-#include <utility>
-
-#include <boost/asio.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
-#include <boost/beast/websocket.hpp>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -22,15 +16,15 @@
 #include "cli/run_cli.h"
 #include "rovbench/io/results.h"
 #include "test_util.h"
+#include "web/web_test_client.h"
 
 namespace rovbench {
 namespace {
 
-namespace asio = boost::asio;
-namespace beast = boost::beast;
-namespace http = beast::http;
-using tcp = asio::ip::tcp;
+namespace beast = web::loopback::beast;
 using test::Contains;
+using web::loopback::WsClient;
+using Clock = std::chrono::steady_clock;
 using test::RunCli;
 
 // `rovbench ARGS` in the background with ROVBENCH_WEB_DIR = `web_dir`; reads its stdout until the
@@ -98,16 +92,19 @@ class Served {
 };
 
 std::pair<int, std::string> Get(int port, const std::string& target) {
-  asio::io_context ioc;
-  beast::tcp_stream stream(ioc);
-  stream.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
-  http::request<http::string_body> req{http::verb::get, target, 11};
-  req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
-  http::write(stream, req);
-  beast::flat_buffer buffer;
-  http::response<http::string_body> res;
-  http::read(stream, buffer, res);
-  return {static_cast<int>(res.result_int()), res.body()};
+  const web::loopback::Reply r = web::loopback::Request(port, target);
+  return {r.status, r.body};
+}
+
+// The next message of `type` ("state", "error", ...) from `ws`, others skipped; throws when none comes
+// within 10 s.
+nlohmann::json Next(WsClient& ws, const std::string& type) {
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < deadline) {
+    nlohmann::json m = nlohmann::json::parse(ws.Read());
+    if (m["type"] == type) return m;
+  }
+  throw std::runtime_error("no " + type + " message within 10 s");
 }
 
 class WebCliTest : public ::testing::Test {
@@ -158,48 +155,104 @@ TEST_F(WebCliTest, AMalformedResultIsAnErrorPageNotABlankOne) {
   EXPECT_EQ(view.Stop(SIGTERM), 0);
 }
 
-TEST_F(WebCliTest, LiveStreamsStatesAndStopsAtItsDuration) {
-  Served live({"live", "--duration", "1", "--rate", "5"}, web_.string());
+TEST_F(WebCliTest, LiveStreamsStatesAndAnswersBadMessages) {
+  Served live({"live", "--rate", "5"}, web_.string());
   ASSERT_GT(live.port(), 0) << live.output();
-  asio::io_context ioc;
-  beast::websocket::stream<beast::tcp_stream> ws(ioc);
-  beast::get_lowest_layer(ws).connect(
-      tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(live.port())));
-  ws.handshake("127.0.0.1:" + std::to_string(live.port()), "/ws");
-  beast::flat_buffer b;
-  ws.read(b);
-  const nlohmann::json hello = nlohmann::json::parse(beast::buffers_to_string(b.data()));
+  WsClient ws(live.port(), "");
+  const nlohmann::json hello = nlohmann::json::parse(ws.Read());
   EXPECT_EQ(hello["type"], "hello");
   EXPECT_EQ(hello["mode"], "manual");
-  ws.text(true);
-  ws.write(asio::buffer(std::string(R"({"type":"axes","axes":[1,0,0,0,0,0]})")));
-  ws.write(asio::buffer(std::string(R"({"type":"axes","axes":[2,0,0,0,0,0]})")));
-  ws.write(asio::buffer(std::string(R"({"type":"warp"})")));
+  ws.Write(R"({"type":"axes","axes":[1,0,0,0,0,0]})");
+  ws.Write(R"({"type":"axes","axes":[2,0,0,0,0,0]})");
+  ws.Write(R"({"type":"warp"})");
+  // Read until both replies and half a simulated second of states have come, however long the
+  // machine takes (each read waits 5 s at most).
   double last_t = -1.0;
   std::vector<std::string> errors;
   int states = 0;
-  try {
-    for (;;) {
-      b.clear();
-      ws.read(b);
-      const nlohmann::json m = nlohmann::json::parse(beast::buffers_to_string(b.data()));
-      if (m["type"] == "error") {
-        errors.push_back(m["message"]);
-      } else if (m["type"] == "state") {
-        EXPECT_GE(m["t"].get<double>(), last_t);
-        last_t = m["t"];
-        ++states;
-      }
+  while (errors.size() < 2 || states <= 3 || last_t < 0.5) {
+    const nlohmann::json m = nlohmann::json::parse(ws.Read());
+    if (m["type"] == "error") {
+      errors.push_back(m["message"]);
+    } else if (m["type"] == "state") {
+      EXPECT_GE(m["t"].get<double>(), last_t);
+      last_t = m["t"];
+      ++states;
     }
-  } catch (const beast::system_error&) {
-    // the server closed the connection at the end of its duration
+    ASSERT_LE(errors.size(), 2u) << errors.back();
   }
-  EXPECT_GT(states, 3);
-  EXPECT_GE(last_t, 0.5);
-  ASSERT_EQ(errors.size(), 2u);
   EXPECT_TRUE(Contains(errors[0], "axes message: axes: entry 1 is 2"));
   EXPECT_TRUE(Contains(errors[1], "unknown message type 'warp'"));
-  EXPECT_EQ(live.Stop(0), 0);
+  EXPECT_EQ(live.Stop(SIGINT), 0);
+}
+
+TEST_F(WebCliTest, LiveStopsAtItsDuration) {
+  const Clock::time_point t0 = Clock::now();
+  Served live({"live", "--duration", "1", "--rate", "5"}, web_.string());
+  ASSERT_GT(live.port(), 0) << live.output();
+  // A client that gets in before the end (likely, not certain: the run lasts 0.2 s) sees no state past
+  // the duration, then the server closes the connection.
+  try {
+    WsClient ws(live.port(), "");
+    std::string text;
+    beast::error_code ec;
+    while (!(ec = ws.TryRead(text, std::chrono::seconds(10)))) {
+      const nlohmann::json m = nlohmann::json::parse(text);
+      if (m["type"] == "state") {
+        EXPECT_LE(m["t"].get<double>(), 1.0 + 1e-9);
+      }
+    }
+    EXPECT_NE(ec, web::loopback::asio::error::timed_out);
+  } catch (const beast::system_error&) {
+    // it had stopped already
+  }
+  EXPECT_EQ(live.Stop(0), 0);  // by itself, without a signal
+  // 1 s of simulated time at 5x real time cannot end sooner.
+  EXPECT_GE(std::chrono::duration<double>(Clock::now() - t0).count(), 0.2);
+}
+
+TEST_F(WebCliTest, LiveDeadManZeroesHeldAxesAndResetStartsAgain) {
+  Served live({"live"}, web_.string());  // real time: the dead-man is 0.5 s
+  ASSERT_GT(live.port(), 0) << live.output();
+  WsClient ws(live.port(), "");
+  ASSERT_EQ(nlohmann::json::parse(ws.Read())["type"], "hello");
+  // Full surge, repeated as the page does every 100 ms, until a state shows it held and the
+  // thrusters driven (the state that first shows the axes may come before the next step).
+  const auto driven = [](const nlohmann::json& state) {
+    double push = 0.0;
+    for (const auto& u : state["u"]) push += std::abs(u.get<double>());
+    return state["axes"][0] == 1.0 && push > 0.0;
+  };
+  nlohmann::json m;
+  bool held = false;
+  auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (!held) {
+    ASSERT_LT(Clock::now(), deadline) << "the axes never drove the thrusters: " << m;
+    ws.Write(R"({"type":"axes","axes":[1,0,0,0,0,0]})");
+    const auto next_send = Clock::now() + std::chrono::milliseconds(100);
+    while (!held && Clock::now() < next_send) held = driven(m = Next(ws, "state"));
+  }
+  // Then silence, as from a page closed with the key held: the server lets go.
+  deadline = Clock::now() + std::chrono::seconds(10);
+  while ((m = Next(ws, "state"))["axes"][0] != 0.0) ASSERT_LT(Clock::now(), deadline) << "no dead-man";
+  EXPECT_EQ(m["axes"], nlohmann::json::array({0, 0, 0, 0, 0, 0}));
+  for (const auto& u : m["u"]) EXPECT_EQ(u, 0.0) << m;
+  EXPECT_GT(m["nu"][0].get<double>(), 0.0);  // coasting forward
+  const double x = m["eta"][0], t = m["t"];
+  EXPECT_GT(x, 0.0);
+  // Reset: the states start again from time 0 at the initial pose.
+  ws.Write(R"({"type":"reset"})");
+  double last_t = t;
+  deadline = Clock::now() + std::chrono::seconds(10);
+  while ((m = Next(ws, "state"))["t"].get<double>() >= last_t) {
+    ASSERT_LT(Clock::now(), deadline) << "no reset";
+    last_t = m["t"];
+  }
+  EXPECT_LT(m["t"].get<double>(), 1.0);
+  EXPECT_LT(std::abs(m["eta"][0].get<double>()), 0.1 * x) << m;
+  EXPECT_LT(std::abs(m["nu"][0].get<double>()), 1e-3) << m;
+  EXPECT_EQ(m["axes"], nlohmann::json::array({0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(live.Stop(SIGINT), 0);
 }
 
 TEST(WebCli, BadFlagsAndFilesExitWithStatus2) {

@@ -271,7 +271,9 @@ TEST(Factory, RegisteredTypesAreNamesLikeTheBuiltInOnes) {
   s.type = "registered-pd";
   s.preset = "stiff";
   EXPECT_EQ(ControllerLabel(s), "registered-pd:stiff");
-  auto* c = dynamic_cast<RegisteredPd*>(MakeController(s, model).get());
+  // The controller is kept: a pointer into the temporary unique_ptr would dangle (UBSan found it).
+  const std::unique_ptr<Controller> made = MakeController(s, model);
+  auto* c = dynamic_cast<RegisteredPd*>(made.get());
   ASSERT_NE(c, nullptr);
   EXPECT_EQ(c->kp_, Vec6::Constant(10.0));
   s.gains = {{"kp", VecX::Constant(1, 3.0)}};

@@ -28,6 +28,10 @@ struct LiveServer {
     std::ofstream(page / "assets" / "app.js") << "console.log(1);\n";
     web::ServerOptions options;
     options.web_dir = page.string();
+    // One input is sent at once, faster than any client types: the rate limit (200 a second by
+    // default) would drop most of it before the handler, which is what is fuzzed here. The limit
+    // itself is tested in tests/web/server_limits_test.cc.
+    options.max_messages_per_second = 1e9;
     server = std::make_unique<web::Server>(options);
     server->AddRoute("/api/session", [] { return web::HttpResponse{200, "application/json", "{}"}; });
     server->AddRoute("/api/fail", []() -> web::HttpResponse { throw RunError("route failed"); });

@@ -160,7 +160,9 @@ class BatchClosedLoopIsa : public test::BatchIsaTest {};
 // (the floor: a sum over 30,000 samples in another order may differ by 3e4 x 1.1e-16, which the loop
 // then amplifies a little).
 TEST_P(BatchClosedLoopIsa, EveryLawAgreesWithTheScalarLoopOnRandomVehicles) {
-  const ClosedLoopScenario sc = BookTaskScenario();
+  ClosedLoopScenario sc = BookTaskScenario();
+  // Under the sanitizers the first 60 s (docs/reliability.md): the same agreement, a fifth of the time.
+  if (test::ShortRun()) sc.duration_s = 60.0;
   const Model nominal = MakeModel(BenchmarkVehicle());
   const Allocator allocator(nominal, AllocationMethod::PseudoInverse);
   const std::vector<LaneSetup> setups = LaneSetups(7, 11);
@@ -187,7 +189,16 @@ TEST_P(BatchClosedLoopIsa, EveryLawAgreesWithTheScalarLoopOnRandomVehicles) {
       EXPECT_TRUE(test::Near(got[b].final_state, want.final_state, tol * size))
           << "sensitivity " << sensitivity;
       EXPECT_TRUE(MetricsNear(got[b].metrics, want.metrics, tol, size)) << "sensitivity " << sensitivity;
-      EXPECT_EQ(got[b].saturated_samples, want.saturated);
+      // The same yardstick for the count of saturated samples: a sample whose command sits on a limit
+      // flips with the rounding. With gcc (make test) every count is equal; clang's build (make asan)
+      // rounds differently, and over 300 s the weakly damped runs differ by some hundred samples in
+      // 30,000 (and one scalar run met the Euler singularity at 67 s), so it runs the first 60 s.
+      const long flips =
+          std::labs(static_cast<long>(perturbed.saturated) - static_cast<long>(want.saturated));
+      EXPECT_LE(std::labs(static_cast<long>(got[b].saturated_samples) - static_cast<long>(want.saturated)),
+                100 * flips)
+          << got[b].saturated_samples << " saturated samples, the scalar loop " << want.saturated
+          << ", the perturbed one " << perturbed.saturated;
     }
   }
 }

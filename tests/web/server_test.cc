@@ -4,13 +4,6 @@
 
 #include <gtest/gtest.h>
 
-// Boost 1.74's asio/awaitable.hpp uses std::exchange without including <utility>.
-#include <utility>
-
-#include <boost/asio.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
-#include <boost/beast/websocket.hpp>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -19,86 +12,18 @@
 
 #include "rovbench/common/errors.h"
 #include "test_util.h"
+#include "web/web_test_client.h"
 
 namespace rovbench::web {
 namespace {
 
-namespace asio = boost::asio;
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace websocket = beast::websocket;
-using tcp = asio::ip::tcp;
-
-struct Reply {
-  int status = 0;
-  std::string body;
-  std::string content_type;
-  std::string content_length;
-};
-
-// One request on a fresh connection; `target` is sent as is (no normalisation, unlike a browser).
-Reply Request(int port, const std::string& target, http::verb verb = http::verb::get, std::string host = "") {
-  asio::io_context ioc;
-  beast::tcp_stream stream(ioc);
-  stream.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
-  http::request<http::string_body> req{verb, target, 11};
-  req.set(http::field::host, host.empty() ? "127.0.0.1:" + std::to_string(port) : host);
-  http::write(stream, req);
-  beast::flat_buffer buffer;
-  http::response_parser<http::string_body> parser;
-  parser.skip(verb == http::verb::head);
-  http::read(stream, buffer, parser);
-  const auto& res = parser.get();
-  return {static_cast<int>(res.result_int()), res.body(), std::string(res[http::field::content_type]),
-          std::string(res[http::field::content_length])};
-}
-
-// The status with which the server answers a WebSocket upgrade request (101 when it accepts).
-// Beast's client does not hand back the response of a declined handshake, hence plain HTTP.
-int UpgradeStatus(int port, const std::string& origin, const std::string& path = "/ws") {
-  asio::io_context ioc;
-  beast::tcp_stream stream(ioc);
-  stream.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
-  http::request<http::string_body> req{http::verb::get, path, 11};
-  req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
-  req.set(http::field::connection, "Upgrade");
-  req.set(http::field::upgrade, "websocket");
-  req.set(http::field::sec_websocket_version, "13");
-  req.set(http::field::sec_websocket_key, "dGhlIHNhbXBsZSBub25jZQ==");
-  if (!origin.empty()) req.set(http::field::origin, origin);
-  http::write(stream, req);
-  beast::flat_buffer buffer;
-  http::response_parser<http::string_body> parser;
-  parser.skip(true);  // a 101 has no body; the others' bodies do not matter here
-  http::read_header(stream, buffer, parser);
-  return static_cast<int>(parser.get().result_int());
-}
-
-class WsClient {
- public:
-  WsClient(int port, const std::string& origin) : ws_(ioc_) {
-    beast::get_lowest_layer(ws_).connect(
-        tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
-    ws_.set_option(websocket::stream_base::decorator([origin](websocket::request_type& req) {
-      if (!origin.empty()) req.set(http::field::origin, origin);
-    }));
-    ws_.handshake("127.0.0.1:" + std::to_string(port), "/ws");
-  }
-  std::string Read() {
-    beast::flat_buffer b;
-    ws_.read(b);
-    return beast::buffers_to_string(b.data());
-  }
-  void Write(const std::string& text) {
-    ws_.text(true);
-    ws_.write(asio::buffer(text));
-  }
-  void Drop() { beast::get_lowest_layer(ws_).socket().close(); }
-
- private:
-  asio::io_context ioc_;
-  websocket::stream<beast::tcp_stream> ws_;
-};
+using loopback::HttpConnection;
+using loopback::Reply;
+using loopback::Request;
+using loopback::UpgradeStatus;
+using loopback::WsClient;
+namespace http = loopback::http;
+namespace beast = loopback::beast;
 
 class ServerTest : public ::testing::Test {
  protected:
@@ -121,16 +46,16 @@ TEST_F(ServerTest, ServesThePageItsAssetsAndItsRoutes) {
   const Reply index = Request(server.port(), "/");
   EXPECT_EQ(index.status, 200);
   EXPECT_EQ(index.body, "<!doctype html><title>viewer</title>");
-  EXPECT_EQ(index.content_type, "text/html; charset=utf-8");
+  EXPECT_EQ(index.Header("Content-Type"), "text/html; charset=utf-8");
   const Reply js = Request(server.port(), "/assets/main.js?v=3");
   EXPECT_EQ(js.status, 200);
-  EXPECT_EQ(js.content_type, "text/javascript; charset=utf-8");
+  EXPECT_EQ(js.Header("Content-Type"), "text/javascript; charset=utf-8");
   const Reply api = Request(server.port(), "/api/result");
   EXPECT_EQ(api.status, 200);
   EXPECT_EQ(api.body, R"({"ok":true})");
   const Reply head = Request(server.port(), "/", http::verb::head);
   EXPECT_EQ(head.status, 200);
-  EXPECT_EQ(head.content_length, "36");
+  EXPECT_EQ(head.Header("Content-Length"), "36");
   EXPECT_TRUE(head.body.empty());
   EXPECT_EQ(server.url(), "http://127.0.0.1:" + std::to_string(server.port()) + "/");
 }
@@ -265,10 +190,7 @@ TEST_F(ServerTest, StopReturnsWithClientsConnected) {
   WsClient client(server.port(), "");
   EXPECT_EQ(client.Read(), "hello");
   // An idle keep-alive HTTP connection too.
-  asio::io_context ioc;
-  beast::tcp_stream idle(ioc);
-  idle.connect(
-      tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(server.port())));
+  HttpConnection idle(server.port());
   server.Stop();
   EXPECT_THROW(client.Read(), beast::system_error);
   server.Stop();  // idempotent

@@ -9,6 +9,11 @@
 // - a WebSocket upgrade is accepted on /ws only, and only from a page of this server: an Origin
 //   header other than http://127.0.0.1:PORT or http://localhost:PORT gets 403. A client that sends
 //   no Origin is not a browser, and a local program could forge any Origin anyway, so it is let in.
+//
+// It stays bounded under load (docs/viewer.md, "Limits"): at most max_connections TCP connections
+// (more get 503 and are closed at once), a request that is not complete within request_timeout_s
+// closes its connection, a WebSocket client sending more than max_messages_per_second has the
+// excess dropped, and one that reads nothing for send_timeout_s while a message waits is dropped.
 #pragma once
 
 #include <cstddef>
@@ -23,13 +28,29 @@ struct HttpResponse {
   int status = 200;
   std::string content_type = "application/json";
   std::string body;
+  /// Sent instead of `body` when set: a large answer kept by its route (a run's JSON) is then shared
+  /// by every connection sending it instead of copied for each.
+  std::shared_ptr<const std::string> shared_body = nullptr;
 };
 
 struct ServerOptions {
   int port = 0;         ///< TCP port on 127.0.0.1; 0 picks a free one
   std::string web_dir;  ///< the built page: index.html and its assets (empty: API routes only)
-  std::size_t max_message_bytes = 64 * 1024;  ///< largest WebSocket message accepted
+  std::size_t max_message_bytes = 64 * 1024;  ///< largest WebSocket message; a bigger one closes the client
   std::size_t max_clients = 32;               ///< WebSocket clients at once; more get 503
+  /// TCP connections at once, HTTP and WebSocket together. A connection past it is answered 503 and
+  /// closed at once, before anything is read from it. A page takes about 7 (6 HTTP, 1 WebSocket).
+  std::size_t max_connections = 256;
+  /// A request must arrive whole within this [s], counted from when the server starts waiting for it
+  /// (so it also bounds an idle keep-alive connection), and an answer must be written within it;
+  /// otherwise the connection is closed.
+  double request_timeout_s = 10.0;
+  /// WebSocket messages a client may send per second, with bursts of as many. The excess is dropped
+  /// (never given to the handler), and the client is told so by an error message, at most one a second.
+  double max_messages_per_second = 200.0;
+  /// A WebSocket client that takes longer than this [s] to accept one message (it reads nothing and
+  /// its socket's buffers are full) is dropped. Until then it loses its oldest queued messages.
+  double send_timeout_s = 10.0;
 };
 
 class Server {
@@ -38,8 +59,9 @@ class Server {
   /// string is sent back to that client only (an error reply, say).
   using MessageHandler = std::function<std::optional<std::string>(const std::string& text)>;
 
-  /// Binds the port and loads the page. Throws InputError when web_dir has no index.html or
-  /// cannot be read, RunError when the port cannot be bound.
+  /// Binds the port and loads the page. Throws InputError when web_dir cannot be read or an option is
+  /// out of range (max_connections 0, a timeout or rate that is not positive and finite), RunError when
+  /// web_dir has no index.html or the port cannot be bound.
   explicit Server(const ServerOptions& options);
   ~Server();
   Server(const Server&) = delete;
@@ -62,8 +84,9 @@ class Server {
   void Stop();
 
   int port() const;
-  std::string url() const;  ///< http://127.0.0.1:PORT/
-  std::size_t clients() const;
+  std::string url() const;          ///< http://127.0.0.1:PORT/
+  std::size_t clients() const;      ///< WebSocket clients now
+  std::size_t connections() const;  ///< TCP connections held now (HTTP and WebSocket)
 
   /// The impl is shared with the sessions on the server thread; public only so that they can
   /// name it.
