@@ -53,6 +53,11 @@ if(ROVBENCH_FUZZ)
 endif()
 if(ROVBENCH_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC warns that TSan does not model the std::atomic_thread_fence inside libstdc++'s and Asio's
+    # headers; TSan then relies on the atomics around it, which is what the code's own ordering uses.
+    add_compile_options(-Wno-tsan)
+  endif()
   add_link_options(-fsanitize=thread)
 endif()
 

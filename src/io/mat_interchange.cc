@@ -201,6 +201,7 @@ std::optional<std::string> CharText(const matvar_t* v) {
   switch (v->data_type) {
     case MAT_T_UINT8:
     case MAT_T_INT8:
+      if (v->nbytes < n) return std::nullopt;  // a corrupt file: less data than its dimensions
       return std::string(static_cast<const char*>(v->data), n);
     case MAT_T_UTF8: {
       // The dimensions count characters, not bytes, so the text is the buffer (nbytes), which matio
@@ -212,6 +213,7 @@ std::optional<std::string> CharText(const matvar_t* v) {
     case MAT_T_UINT16:
     case MAT_T_INT16:
     case MAT_T_UTF16:
+      if (v->nbytes / sizeof(std::uint16_t) < n) return std::nullopt;  // less data than its dimensions
       return Utf16ToUtf8(static_cast<const std::uint16_t*>(v->data), n);
     default:
       return std::nullopt;
@@ -261,6 +263,12 @@ class MatReader {
     const size_t n = static_cast<size_t>(rows * cols);
     if (n > 0) {
       if (v->data == nullptr) Fail(name, "has no data");
+      // matio sizes the buffer by what the file holds, which a corrupt file makes less than the
+      // dimensions say (the fuzzer found the read past its end).
+      const std::size_t element = Mat_SizeOf(v->data_type);
+      if (element == 0 || v->nbytes / element < n)
+        Fail(name,
+             fmt::format("holds {} bytes of data, less than its {} dimensions need", v->nbytes, Dims(v)));
       double* out = m.data();
       switch (v->data_type) {
         case MAT_T_DOUBLE:

@@ -92,8 +92,8 @@ void WriteMatVariable(mat_t* mat, const char* name, MatX& data, const std::strin
 MatX ReadMatVariable(mat_t* mat, const char* name, const std::string& path) {
   matvar_t* var = matutil::ReadVariable(mat, name, path);
   if (var == nullptr) throw InputError(fmt::format("{}: no variable '{}'", path, name));
-  const bool ok =
-      var->class_type == MAT_C_DOUBLE && var->isComplex == 0 && var->rank == 2 && var->data != nullptr;
+  const bool ok = var->class_type == MAT_C_DOUBLE && var->isComplex == 0 && var->rank == 2 &&
+                  var->data != nullptr && var->nbytes / sizeof(double) >= var->dims[0] * var->dims[1];
   MatX m;
   if (ok) {
     m = Eigen::Map<const MatX>(static_cast<const double*>(var->data), static_cast<Eigen::Index>(var->dims[0]),
@@ -290,6 +290,7 @@ SimulationResult ReadResultCsv(const std::string& path, ResultColumns* extra) {
   }
   if (reader.bad()) throw InputError(fmt::format("{}: read error", path));
 
+  if (values.empty()) throw InputError(fmt::format("{}: no data rows after the header", path));
   const Eigen::Index n_samples = static_cast<Eigen::Index>(values.size() / n_used);
   const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> table(
       values.data(), n_samples, n_used);

@@ -414,7 +414,7 @@ ControllerSpec ReadController(const Ctx& c) {
     const Ctx g = c.Child("gains");
     g.RequireMap();
     for (const auto& kv : g.node) {
-      const std::string name = kv.first.as<std::string>();
+      const std::string name = g.KeyName(kv.first);
       const Ctx v = g.Child(name);
       const VecX value = v.node.IsScalar() ? VecX::Constant(1, v.Number()) : v.Vector();
       try {

@@ -109,6 +109,9 @@ Scorecard ReadScorecard(const std::string& path) {
     j = Json::parse(ss.str());
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(fmt::format("{}: not JSON: {}", path, e.what()));
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number beyond a double (1e400): nlohmann refuses it with its own exception (the fuzzer's find).
+    throw InputError(fmt::format("{}: a number out of the range of a double: {}", path, e.what()));
   }
   const In in{path};
   if (!j.is_object() || !j.contains("schema") || j["schema"] != "rovbench-scorecard")

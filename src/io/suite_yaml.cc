@@ -50,7 +50,7 @@ std::vector<std::pair<int, double>> ReadMetricMap(const Ctx& c) {
   c.RequireMap();
   std::vector<std::pair<int, double>> out;
   for (const auto& kv : c.node) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = c.KeyName(kv.first);
     const Ctx key{c.source, c.key + "." + name, kv.first};
     const int i = MetricIndex(key, name);
     const Ctx value{c.source, c.key + "." + name, kv.second};

@@ -80,7 +80,7 @@ UncertaintySpec FromCtx(const Ctx& root) {
   UncertaintySpec spec;
   std::set<std::string> seen;
   for (const auto& kv : root.node) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = root.KeyName(kv.first);
     const Ctx key{root.source, name, kv.first};
     if (std::find(names.begin(), names.end(), name) == names.end()) {
       key.Fail(

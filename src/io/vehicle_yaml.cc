@@ -237,7 +237,7 @@ Vehicle FromPatch(const yamlio::Ctx& root) {
   // The line of the `patch` key itself (its value's mark is the first entry's line in block style).
   int line = parsed.patch_ctx.node.Mark().line;
   for (const auto& kv : root.node) {
-    if (kv.first.as<std::string>() == "patch") line = kv.first.Mark().line;
+    if (kv.first.IsScalar() && kv.first.Scalar() == "patch") line = kv.first.Mark().line;
   }
   ValidateVehicle(v, fmt::format("{}:{}: patch (applied to {})", root.source, line + 1, p.base));
   return v;

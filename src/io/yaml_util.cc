@@ -130,14 +130,18 @@ void Ctx::RequireSequence() const {
   if (!node.IsSequence()) Fail("expected a list [ ... ]");
 }
 
+std::string Ctx::KeyName(const YAML::Node& k) const {
+  if (!k.IsScalar()) {
+    throw InputError(fmt::format("{}: {}: a key must be a name, not a list or a map", Where(source, k),
+                                 key.empty() ? "(top level)" : key));
+  }
+  return k.Scalar();
+}
+
 void Ctx::OnlyKeys(std::initializer_list<const char*> allowed) const {
   RequireMap();
   for (const auto& kv : node) {
-    if (!kv.first.IsScalar()) {
-      throw InputError(fmt::format("{}: {}: a key must be a name, not a list or a map",
-                                   Where(source, kv.first), key.empty() ? "(top level)" : key));
-    }
-    const std::string k = kv.first.Scalar();
+    const std::string k = KeyName(kv.first);
     if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; })) {
       std::string list;
       for (const char* a : allowed) {

@@ -26,6 +26,9 @@ struct Ctx {
   void RequireSequence() const;
   /// Every key of this map must be in `allowed`.
   void OnlyKeys(std::initializer_list<const char*> allowed) const;
+  /// The name of `key`, a key of this map; InputError naming this map when it is a list or a map
+  /// (YAML allows any node as a key; yaml-cpp's as<std::string> would throw its own exception).
+  std::string KeyName(const YAML::Node& key) const;
 
   double Number() const;  ///< a finite scalar number
   std::string String() const;

@@ -220,7 +220,14 @@ class WsSession : public Session, public std::enable_shared_from_this<WsSession>
         refilled_(Clock::now()) {}
 
   void Run(http::request<http::string_body> request) {
-    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    // Beast's suggested server timeouts, but the opening and closing handshakes within
+    // request_timeout_s rather than 30 s: after a protocol error the server sends its close frame and
+    // waits for the client's, which a client that stopped sending never sends (found by the
+    // server_ws fuzz target, whose client then waited 30 s for the connection to end).
+    auto timeouts = websocket::stream_base::timeout::suggested(beast::role_type::server);
+    timeouts.handshake_timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        Seconds(server_->options.request_timeout_s));
+    ws_.set_option(timeouts);
     ws_.set_option(websocket::stream_base::decorator(
         [server = server_](websocket::response_type& res) { server->SetCommonHeaders(res); }));
     ws_.read_message_max(server_->options.max_message_bytes);

@@ -20,7 +20,7 @@ class LoopbackClient {
  public:
   explicit LoopbackClient(int port) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
     if (fd_ < 0) Finding("socket", std::to_string(errno));
-    const timeval timeout{5, 0};  // far above any answer's time; the server's own timeouts are 30 s
+    const timeval timeout{5, 0};  // far above any answer's time and the fixture's own timeouts (1 s)
     ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
     ::setsockopt(fd_, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
     const int one = 1;

@@ -32,6 +32,10 @@ struct LiveServer {
     // default) would drop most of it before the handler, which is what is fuzzed here. The limit
     // itself is tested in tests/web/server_limits_test.cc.
     options.max_messages_per_second = 1e9;
+    // The client of an input waits up to 5 s for the server to end the connection; the server's own
+    // waits (a request, a WebSocket closing handshake, a send) are kept well below that.
+    options.request_timeout_s = 1.0;
+    options.send_timeout_s = 1.0;
     server = std::make_unique<web::Server>(options);
     server->AddRoute("/api/session", [] { return web::HttpResponse{200, "application/json", "{}"}; });
     server->AddRoute("/api/fail", []() -> web::HttpResponse { throw RunError("route failed"); });
