@@ -60,6 +60,14 @@ struct In {
     if (!v.is_number()) Fail(where.empty() ? key : where + "." + key, "must be a number, null or \"inf\"");
     return v.get<double>();
   }
+  /// A count or a version: a whole number in [0, 2^31); anything else (1e43, -1, 2.5, null) would
+  /// not survive the conversion to int (UBSan found 1e43 through the fuzzer).
+  int Count(const Json& j, const std::string& key, const std::string& where = "") const {
+    const double x = Number(j, key, where);
+    if (!(x >= 0.0 && x < 2147483648.0 && x == std::floor(x)))
+      Fail(where.empty() ? key : where + "." + key, fmt::format("must be a whole number >= 0, got {}", x));
+    return static_cast<int>(x);
+  }
 };
 
 }  // namespace
@@ -123,7 +131,7 @@ Scorecard ReadScorecard(const std::string& path) {
   Scorecard c;
   const Json& suite = in.Get(j, "suite", "");
   c.suite = in.String(suite, "name", "suite");
-  c.suite_version = static_cast<int>(in.Number(suite, "version", "suite"));
+  c.suite_version = in.Count(suite, "version", "suite");
   c.suite_hash = in.String(suite, "hash", "suite");
   c.rovbench_version = in.String(j, "rovbench_version");
   const Json& ctl = in.Get(j, "controller", "");
@@ -147,8 +155,8 @@ Scorecard ReadScorecard(const std::string& path) {
     s.score = in.Number(e, "score", where);
     const Json& failure = in.Get(e, "failure", where);
     s.failure = failure.is_string() ? failure.get<std::string>() : "";
-    s.samples = static_cast<int>(in.Number(e, "samples", where));
-    s.succeeded = static_cast<int>(in.Number(e, "succeeded", where));
+    s.samples = in.Count(e, "samples", where);
+    s.succeeded = in.Count(e, "succeeded", where);
     s.success_rate = in.Number(e, "success_rate", where);
     const Json& m = in.Get(e, "metrics", where);
     s.p95.fill(std::numeric_limits<double>::quiet_NaN());

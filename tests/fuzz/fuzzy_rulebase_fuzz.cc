@@ -1,6 +1,6 @@
 // Fuzzy rule bases (.fll, control/fuzzy.h): the check, the controller built on the input as its surge
 // rule base, and one update through it. fuzzylite parses; rovbench must refuse what fuzzylite would
-// only drop, and no non-finite wrench may come out of an accepted rule base.
+// only drop, and an accepted rule base gives a finite wrench or a RunError naming the file.
 #include <cmath>
 
 #include "fuzz_util.h"
@@ -22,8 +22,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Reference ref;
     ref.eta(0) = 0.7;  // a surge error of 0.7 normalised units: inside the rule base's range
     x(6) = -0.05;
-    const Vec6 tau = controller.Update(0.0, 0.0, x, ref);
-    if (!tau.allFinite()) fuzz::Finding("a non-finite wrench from an accepted rule base", path);
+    try {
+      const Vec6 tau = controller.Update(0.0, 0.0, x, ref);
+      if (!tau.allFinite()) fuzz::Finding("a non-finite wrench from an accepted rule base", path);
+    } catch (const RunError& e) {
+      // A rule base that fires no rule for this input: the run fails with the reason, as designed
+      // (Fuzzy.NoRuleFiredIsARunErrorNeverANan), and no number reaches the thrusters.
+      if (std::string(e.what()).find(path) == std::string::npos)
+        fuzz::Finding("a RunError that does not name the file", e.what());
+    }
   });
   return 0;
 }
