@@ -144,7 +144,7 @@ void WriteFileAtomically(const std::string& path,
   }
 }
 
-void WriteTextToTemporary(const std::string& tmp, const std::string& path, const std::string& text) {
+void WriteTextToTemporary(const std::string& tmp, const std::string& path, std::string_view text) {
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) ThrowIoError("cannot write", path, errno);
   int err = 0;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rovbench/common/errors.h"
+#include "rovbench/io/atomic_file.h"
 
 namespace rovbench::csvutil {
 
@@ -44,13 +45,7 @@ inline std::vector<std::string_view> SplitCells(std::string_view line) {
 /// (WriteFileAtomically checked it), so a refusal is the system's: IoError "PATH: cannot write:
 /// REASON" naming `path` (errors.h), exit status 1.
 inline void WriteBytes(const std::string& tmp, const std::string& path, const fmt::memory_buffer& buf) {
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) ThrowIoError("cannot write", path, errno);
-  int err = 0;
-  if (std::fwrite(buf.data(), 1, buf.size(), f) != buf.size()) err = errno;
-  // fclose flushes, so it can be the first to report a full disk.
-  if (std::fclose(f) != 0 && err == 0) err = errno;
-  if (err != 0) ThrowIoError("cannot write", path, err);
+  WriteTextToTemporary(tmp, path, std::string_view(buf.data(), buf.size()));
 }
 
 /// Reads a text file line by line, counting lines and dropping a Windows '\r', for messages that

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <string>
+#include <string_view>
 
 namespace rovbench {
 
@@ -20,7 +21,7 @@ void WriteFileAtomically(const std::string& path,
 
 /// `text` as the whole content of `tmp`, the temporary of an atomic write of `path` (for a writer
 /// that fills several files at once); IoError naming `path` with the system's reason.
-void WriteTextToTemporary(const std::string& tmp, const std::string& path, const std::string& text);
+void WriteTextToTemporary(const std::string& tmp, const std::string& path, std::string_view text);
 
 /// `text` as the whole content of `path`, written the same way. IoError naming the path when the
 /// system refuses the write (a full disk reported at close included).
